@@ -1,0 +1,22 @@
+# Scenario S2: battery-sufficient; CASES.md [paper-s2].
+id: paper-s2
+version: 1
+title: 'Scenario S2: battery-sufficient'
+description: 'W0 with ROV1 healthy at 100 %: docking only at the end.'
+instruction: Inspect all fish nets.
+cages:
+- {id: cage_1, x: 0, y: 0}
+- {id: cage_2, x: 20, y: 20}
+- {id: cage_3, x: 20, y: -20}
+- {id: cage_4, x: -20, y: 20}
+- {id: cage_5, x: -20, y: -20}
+docking_stations:
+- {id: docking_station_1, x: 10, y: 0}
+- {id: docking_station_2, x: 25, y: 25}
+rovs:
+- id: ROV1
+  position: [2, 4, -1]
+  battery: 100
+- id: ROV2
+  position: [25, 10, -2]
+  battery: 100

@@ -1,0 +1,112 @@
+"""Registry of built-in, versioned scenarios (CASES.md ids); resolution of ``ID|FILE`` arguments."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+from pathlib import Path
+
+from aquachat.world.io import ScenarioError, load_scenario_file, parse_scenario
+from aquachat.world.models import Scenario
+
+__all__ = [
+    "BUILTIN_SCENARIO_IDS",
+    "DEFAULT_SCENARIO_ID",
+    "ScenarioInfo",
+    "builtin_scenario",
+    "list_scenarios",
+    "resolve_scenario",
+]
+
+#: Built-in scenario ids, in the order CASES.md introduces them.
+BUILTIN_SCENARIO_IDS: tuple[str, ...] = (
+    "paper-w0",
+    "paper-w4",
+    "paper-s1",
+    "paper-s2",
+    "paper-s3",
+    "paper-s4",
+    "paper-final",
+)
+
+#: The paper's world, used when no scenario is given.
+DEFAULT_SCENARIO_ID = "paper-w0"
+
+
+@dataclass(frozen=True)
+class ScenarioInfo:
+    """One registry row."""
+
+    id: str
+    version: int
+    title: str
+    n_cages: int
+    n_stations: int
+    n_rovs: int
+
+
+@cache
+def _load_builtin(scenario_id: str) -> Scenario:
+    text = resources.files("aquachat.world").joinpath("builtin", f"{scenario_id}.yaml").read_text(
+        encoding="utf-8"
+    )
+    import yaml
+
+    return parse_scenario(yaml.safe_load(text), f"builtin:{scenario_id}")
+
+
+def builtin_scenario(scenario_id: str) -> Scenario:
+    """A built-in scenario by id (``paper-w0`` ...). Accepts ``id@version`` to pin a version.
+
+    Raises
+    ------
+    KeyError
+        Unknown id or version, with the list of known ids.
+    """
+    sid, _, ver = scenario_id.partition("@")
+    if sid not in BUILTIN_SCENARIO_IDS:
+        raise KeyError(
+            f"unknown scenario id {sid!r}; built-in ids: {', '.join(BUILTIN_SCENARIO_IDS)}"
+        )
+    sc = _load_builtin(sid)
+    if ver and ver.lstrip("v") != str(sc.version):
+        raise KeyError(f"scenario {sid!r} has version {sc.version}, not {ver!r}")
+    return sc
+
+
+def list_scenarios() -> list[ScenarioInfo]:
+    """Rows describing every built-in scenario."""
+    rows = []
+    for sid in BUILTIN_SCENARIO_IDS:
+        s = builtin_scenario(sid)
+        rows.append(
+            ScenarioInfo(
+                s.id, s.version, s.title, len(s.cages), len(s.docking_stations), len(s.rovs)
+            )
+        )
+    return rows
+
+
+def resolve_scenario(ref: str | None) -> Scenario:
+    """Resolve a CLI ``--scenario`` value: a built-in id, or a path to a YAML/JSON file.
+
+    Raises
+    ------
+    ScenarioError
+        The file is missing or invalid, or the id is unknown.
+    """
+    if ref is None:
+        return builtin_scenario(DEFAULT_SCENARIO_ID)
+    if ref.partition("@")[0] in BUILTIN_SCENARIO_IDS:
+        try:
+            return builtin_scenario(ref)
+        except KeyError as err:
+            raise ScenarioError(ref, [str(err.args[0])]) from None
+    p = Path(ref)
+    if p.suffix.lower() in {".yaml", ".yml", ".json"} or p.exists():
+        return load_scenario_file(p)
+    raise ScenarioError(
+        ref,
+        [f"not a built-in scenario id ({', '.join(BUILTIN_SCENARIO_IDS)}) nor an existing file"],
+    )
