@@ -34,8 +34,12 @@ def format_number(v: float) -> str:
     """Shortest text that reads back as the same float, always with a decimal point (``3.0``)."""
     if not math.isfinite(v):
         raise ValueError(f"cannot write non-finite number {v!r} in a plan")
-    r = repr(float(v))
-    return r
+    return repr(float(v))
+
+
+def _quote(s: str) -> str:
+    """A single-quoted string literal the plan grammar reads back exactly."""
+    return "'" + s.replace("\\", "\\\\").replace("'", "\\'").replace("\n", "\\n") + "'"
 
 
 @dataclass(frozen=True)
@@ -98,15 +102,15 @@ def format_action(action: Action) -> str:
     """The paper's call string for one action (Fig. "full-plan")."""
     if isinstance(action, MoveTo):
         return (
-            f"move_to('{action.target}', {{'x': {format_number(action.x)}, "
+            f"move_to({_quote(action.target)}, {{'x': {format_number(action.x)}, "
             f"'y': {format_number(action.y)}, 'z': {format_number(action.z)}}})"
         )
     if isinstance(action, InspectNet):
         dist = action.distance
         d = str(int(dist)) if float(dist).is_integer() else format_number(dist)
         return (
-            f"inspect_net('{action.target}', {{'direction': '{action.direction}', "
-            f"'method': '{action.method}', 'distance': {d}}})"
+            f"inspect_net({_quote(action.target)}, {{'direction': {_quote(action.direction)}, "
+            f"'method': {_quote(action.method)}, 'distance': {d}}})"
         )
     raise TypeError(f"not an action: {action!r}")
 
