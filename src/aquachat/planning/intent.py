@@ -19,6 +19,7 @@ class IntentError(ValueError):
     something the rules forbid. ``reason`` is the one-line explanation shown to the operator."""
 
     def __init__(self, reason: str):
+        reason = " ".join(reason.split())  # one line, even when it quotes multi-line input
         self.reason = reason
         super().__init__(reason)
 
