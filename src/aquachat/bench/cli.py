@@ -1,0 +1,113 @@
+"""``aquachat bench ...`` sub-commands."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+__all__ = ["app", "control"]
+
+app = typer.Typer(no_args_is_help=True)
+
+
+def _parse_weights(text: str | None) -> tuple[float, ...] | None:
+    if text is None:
+        return None
+    try:
+        w = tuple(float(x) for x in text.replace(" ", "").split(","))
+    except ValueError as exc:
+        raise typer.BadParameter(
+            f"--weights must be 6 comma-separated numbers, got {text!r}"
+        ) from exc
+    if len(w) != 6 or any(not (x >= 0.0) or x == float("inf") for x in w):
+        raise typer.BadParameter(
+            f"--weights must be 6 finite numbers >= 0 (X,Y,Z,K,M,N), got {text!r}"
+        )
+    return w
+
+
+@app.command("control")
+def control(
+    json_out: Annotated[bool, typer.Option("--json", help="Print the table as JSON.")] = False,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Directory for the PNG figures.")
+    ] = None,
+    weights: Annotated[
+        str | None,
+        typer.Option("--weights", help="Allocator row weights X,Y,Z,K,M,N for the main rows."),
+    ] = None,
+    duration: Annotated[
+        float | None,
+        typer.Option("--duration", help="Simulated seconds (default: the whole helix, ~754 s)."),
+    ] = None,
+    tradeoff: Annotated[
+        bool,
+        typer.Option("--tradeoff/--no-tradeoff", help="Add F2,4,5 position-/yaw-priority rows."),
+    ] = True,
+    robust: Annotated[
+        bool,
+        typer.Option("--robust", help="Add rows with model mismatch (+30 %) and a gusty current."),
+    ] = False,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the --robust rows' gusts.")] = 0,
+) -> None:
+    """Helix tracking under Normal, F2, F2,5, F2,4,5 vs the paper's Table "average_errors"."""
+    from aquachat.bench.control import AXES, GOALS, run_control_bench
+
+    w = _parse_weights(weights)
+    if duration is not None and not duration > 0:
+        raise typer.BadParameter(f"--duration must be > 0, got {duration!r}")
+    bench = run_control_bench(w, duration=duration, tradeoff=tradeoff, robust=robust, seed=seed)
+    figures: list[str] = []
+    if out is not None:
+        from aquachat.viz.control import save_control_figures
+
+        main = {k: v for k, v in bench.results.items() if k in ("Normal", "F2", "F2,5", "F2,4,5")}
+        figures = [str(p) for p in save_control_figures(main, out)]
+        trade = {k: v for k, v in bench.results.items() if k.startswith("F2,4,5")}
+        if len(trade) > 1:
+            from aquachat.viz.control import plot_errors
+
+            figures.append(str(plot_errors(trade, Path(out) / "tracking_errors_f245_tradeoff.png")))
+    if json_out:
+        d = bench.as_dict()
+        d["figures"] = figures
+        typer.echo(json.dumps(d, indent=2))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="Mean absolute tracking error on the helix: ours (paper)")
+    table.add_column("condition", no_wrap=True)
+    for a in AXES:
+        table.add_column(f"{a} [{'rad' if a == 'yaw' else 'm'}]", justify="right", no_wrap=True)
+    table.add_column("standoff [m]", justify="right")
+    table.add_column("view [rad]", justify="right")
+    for name, row in bench.rows.items():
+        paper = row.paper
+        cells = []
+        for a in AXES:
+            p = f" ({paper[a]:.3f})" if paper is not None else ""
+            cells.append(f"{row.errors[a]:.4f}{p}")
+        table.add_row(name, *cells, f"{row.standoff_error:.3f}", f"{row.view_error:.3f}")
+    console = Console(width=max(Console().width, 130))
+    console.print(table)
+    goal = ", ".join(f"{a} <= {v}" for a, v in GOALS.items())
+    console.print(f"goal for Normal, F2, F2,5: {goal}")
+    for name in ("Normal", "F2", "F2,5"):
+        if name in bench.rows:
+            ok = bench.rows[name].meets_goal()
+            console.print(f"  {name}: {'meets' if ok else 'MISSES'} the goal")
+    s = bench.settings
+    console.print(
+        f"simulated {s['simulated_s']:.1f} s per row at {s['control_rate_hz']:.0f} Hz control; "
+        f"weights {s['weights']}"
+    )
+    console.print(
+        "standoff = mean |distance to the net centre - 3 m|; view = mean angle between the heading "
+        "and the direction to the net centre from the actual position"
+    )
+    for f in figures:
+        console.print(f"figure: {f}")

@@ -1,0 +1,162 @@
+"""Timed reference trajectories in the scenario frame (x east, y north, z up, yaw CCW from east).
+
+A :class:`Trajectory` is anything with ``duration`` (s) and ``sample(t) -> (pos[3], vel[3], yaw,
+yaw_rate)``; the vehicle controller tracks it. :class:`PolylineTrajectory` moves at constant speed
+along waypoints (e.g. an RRT* path), :class:`HoldTrajectory` holds a pose and
+:class:`SequenceTrajectory` chains legs in time.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "Trajectory",
+    "TrajectorySample",
+    "HoldTrajectory",
+    "PolylineTrajectory",
+    "SequenceTrajectory",
+]
+
+TrajectorySample = tuple[NDArray[np.float64], NDArray[np.float64], float, float]
+"""(position (3,) m, velocity (3,) m/s, yaw rad, yaw rate rad/s), scenario frame."""
+
+
+@runtime_checkable
+class Trajectory(Protocol):
+    """A timed reference: position, velocity, yaw and yaw rate in the scenario frame."""
+
+    @property
+    def duration(self) -> float:
+        """Time (s) at which the trajectory ends (it holds its last pose afterwards)."""
+        ...
+
+    def sample(self, t: float) -> TrajectorySample:
+        """Reference at time ``t`` (s): ``(pos[3] m, vel[3] m/s, yaw rad, yaw_rate rad/s)``."""
+        ...
+
+
+@dataclass(frozen=True)
+class HoldTrajectory:
+    """Hold a fixed position and yaw (scenario frame) for ``duration`` seconds."""
+
+    position: tuple[float, float, float]
+    yaw: float = 0.0
+    duration: float = 0.0
+
+    def __post_init__(self) -> None:
+        p = np.asarray(self.position, dtype=float)
+        if p.shape != (3,) or not np.all(np.isfinite(p)):
+            raise ValueError(
+                f"HoldTrajectory.position must be 3 finite numbers, got {self.position!r}"
+            )
+        if not math.isfinite(self.duration) or self.duration < 0:
+            raise ValueError(f"HoldTrajectory.duration = {self.duration!r} must be >= 0")
+
+    def sample(self, t: float) -> TrajectorySample:
+        return np.array(self.position, dtype=float), np.zeros(3), float(self.yaw), 0.0
+
+
+class PolylineTrajectory:
+    """Constant-speed motion along a polyline of waypoints (scenario frame).
+
+    Yaw follows the horizontal direction of travel unless ``yaw`` is given (then it is held).
+
+    Parameters
+    ----------
+    waypoints : array_like, shape (m, 3)
+        Points, m (m >= 1).
+    speed : float
+        Speed along the path, m/s (> 0).
+    yaw : float or None
+        Fixed yaw, rad; ``None`` = face the direction of travel.
+    """
+
+    def __init__(self, waypoints: ArrayLike, speed: float, yaw: float | None = None) -> None:
+        w = np.asarray(waypoints, dtype=float)
+        if w.ndim != 2 or w.shape[1] != 3 or w.shape[0] < 1 or not np.all(np.isfinite(w)):
+            raise ValueError(f"waypoints must be an (m>=1, 3) finite array, got shape {w.shape}")
+        if not math.isfinite(speed) or speed <= 0:
+            raise ValueError(f"speed = {speed!r} must be finite and > 0")
+        self._w = w
+        seg = np.diff(w, axis=0)
+        self._len = np.linalg.norm(seg, axis=1)
+        self._cum = np.concatenate([[0.0], np.cumsum(self._len)])
+        self._speed = float(speed)
+        self._yaw = yaw
+        yaws = []
+        last = 0.0 if yaw is None else float(yaw)
+        for s in seg:
+            if yaw is None and math.hypot(s[0], s[1]) > 1e-9:
+                last = math.atan2(s[1], s[0])
+            yaws.append(last)
+        self._seg_yaw = np.array(yaws if yaws else [last])
+
+    @property
+    def duration(self) -> float:
+        return float(self._cum[-1] / self._speed)
+
+    @property
+    def length(self) -> float:
+        """Path length, m."""
+        return float(self._cum[-1])
+
+    def sample(self, t: float) -> TrajectorySample:
+        s = min(max(t, 0.0) * self._speed, self._cum[-1])
+        if self._w.shape[0] == 1 or self._cum[-1] == 0.0:
+            return self._w[-1].copy(), np.zeros(3), float(self._seg_yaw[-1]), 0.0
+        i = int(np.searchsorted(self._cum, s, side="right") - 1)
+        i = min(max(i, 0), len(self._len) - 1)
+        while self._len[i] == 0.0 and i < len(self._len) - 1:
+            i += 1
+        frac = 0.0 if self._len[i] == 0 else (s - self._cum[i]) / self._len[i]
+        pos = self._w[i] + frac * (self._w[i + 1] - self._w[i])
+        moving = 0.0 < t * self._speed < self._cum[-1]
+        vel = (self._w[i + 1] - self._w[i]) / self._len[i] * self._speed if moving else np.zeros(3)
+        return pos, vel, float(self._seg_yaw[i]), 0.0
+
+
+class SequenceTrajectory:
+    """Trajectories flown one after another (e.g. a mission's move_to / inspect_net legs).
+
+    Part ``k`` starts when part ``k - 1`` ends (its own time 0). The reference holds the last
+    part's final pose after the end.
+
+    Parameters
+    ----------
+    parts : sequence of Trajectory
+        At least one.
+    """
+
+    def __init__(self, parts: list[Trajectory] | tuple[Trajectory, ...]) -> None:
+        if len(parts) == 0:
+            raise ValueError("parts must contain at least one Trajectory")
+        for p in parts:
+            if not isinstance(p, Trajectory):
+                raise TypeError(f"parts must hold Trajectory objects, got {p!r}")
+        self._parts = tuple(parts)
+        self._starts = np.concatenate([[0.0], np.cumsum([p.duration for p in parts])])
+
+    @property
+    def parts(self) -> tuple[Trajectory, ...]:
+        """The legs, in order."""
+        return self._parts
+
+    @property
+    def start_times(self) -> NDArray[np.float64]:
+        """Start time of each leg (s), plus the end time as last entry."""
+        return self._starts.copy()
+
+    @property
+    def duration(self) -> float:
+        return float(self._starts[-1])
+
+    def sample(self, t: float) -> TrajectorySample:
+        k = int(np.searchsorted(self._starts, t, side="right") - 1)
+        k = min(max(k, 0), len(self._parts) - 1)
+        return self._parts[k].sample(t - float(self._starts[k]))

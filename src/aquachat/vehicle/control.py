@@ -1,0 +1,258 @@
+"""Cascaded PID for surge, sway, heave and yaw (position loop -> velocity loop -> generalised
+force).
+
+Outer loop (NED world frame, per axis x, y, z and yaw)::
+
+    v_d = v_ref + Kp_pos e + Ki_pos int(e)           e = p_ref - p, e_psi wrapped to [-pi, pi)
+
+Inner loop (body frame): ``v_d`` is rotated into the body (``R^T``), the yaw-rate demand is
+mapped to
+the body rate ``r_d``, and::
+
+    tau = tau_ff + M_ii (Kp_vel e_v + Ki_vel int(e_v))     e_v = nu_d - nu
+
+with the model feed-forward ``tau_ff = C(nu_d) nu_d + D(nu_d) nu_d + g(eta)`` obtained from the one
+dynamics function (``-M nu_dot`` at zero thrust), restricted to X, Y, Z, N. The derivative action of
+the position loop is the velocity loop itself (a cascaded P(I)-PI = PID). Roll and pitch are not
+actuated here (demand 0): they are left to the hydrostatic restoring moment of ``z_g`` and to the
+allocator's roll/pitch rows when its weights ask for them.
+
+Anti-windup: integrators are clamped to documented limits and frozen on an axis while the previous
+allocation could not deliver that axis' demand (conditional integration).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from aquachat.vehicle.dynamics import _dyn_row
+from aquachat.vehicle.params import BlueROV2Params
+
+__all__ = ["PIDGains", "CascadedPID", "pid_step", "N_INTEGRATORS"]
+
+N_INTEGRATORS = 8
+"""Integrator state length: 4 position-loop (x, y, z, yaw) + 4 velocity-loop (u, v, w, r)."""
+
+_Vec4 = tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class PIDGains:
+    """Gains of the cascaded PID, per axis (x/surge, y/sway, z/heave, yaw).
+
+    Parameters
+    ----------
+    pos_kp : 4 floats, 1/s
+        Position-loop proportional gains (velocity demand per metre / per rad of error).
+    pos_ki : 4 floats, 1/s^2
+    pos_int_limit : 4 floats, m s (rad s for yaw)
+        Clamp of the position-loop integrators.
+    vel_kp : 4 floats, 1/s
+        Velocity-loop proportional gains; multiplied by the DOF's effective mass M_ii (kg or kg m^2)
+        to give N per (m/s) or N m per (rad/s).
+    vel_ki : 4 floats, 1/s^2
+    vel_int_limit : 4 floats, m (rad for yaw)
+        Clamp of the velocity-loop integrators.
+    max_speed : float, m/s
+        Horizontal speed demand limit.
+    max_heave_speed : float, m/s
+    max_yaw_rate : float, rad/s
+    feedforward : bool
+        Add the model feed-forward ``C nu_d + D nu_d + g``.
+    """
+
+    pos_kp: _Vec4 = (0.8, 0.8, 0.8, 1.2)
+    pos_ki: _Vec4 = (0.0, 0.0, 0.0, 0.0)
+    pos_int_limit: _Vec4 = (2.0, 2.0, 2.0, 2.0)
+    vel_kp: _Vec4 = (3.0, 3.0, 3.0, 4.0)
+    vel_ki: _Vec4 = (1.0, 1.0, 1.0, 1.0)
+    vel_int_limit: _Vec4 = (1.0, 1.0, 1.0, 1.0)
+    max_speed: float = 1.0
+    max_heave_speed: float = 0.5
+    max_yaw_rate: float = 0.8
+    feedforward: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("pos_kp", "pos_ki", "pos_int_limit", "vel_kp", "vel_ki", "vel_int_limit"):
+            v = np.asarray(getattr(self, name), dtype=float)
+            if v.shape != (4,) or not np.all(np.isfinite(v)) or np.any(v < 0):
+                raise ValueError(
+                    f"PIDGains.{name} must be 4 finite numbers >= 0, got {getattr(self, name)!r}"
+                )
+        for name in ("max_speed", "max_heave_speed", "max_yaw_rate"):
+            v = getattr(self, name)
+            if not math.isfinite(v) or v <= 0:
+                raise ValueError(f"PIDGains.{name} = {v!r} must be finite and > 0")
+
+    def packed(self, params: BlueROV2Params) -> NDArray[np.float64]:
+        """Flat vector for the compiled kernel (gains plus effective masses of u, v, w, r)."""
+        meff = params.effective_mass[[0, 1, 2, 5]]
+        return np.concatenate(
+            [
+                self.pos_kp,
+                self.pos_ki,
+                self.pos_int_limit,
+                self.vel_kp,
+                self.vel_ki,
+                self.vel_int_limit,
+                meff,
+                [
+                    self.max_speed,
+                    self.max_heave_speed,
+                    self.max_yaw_rate,
+                    1.0 if self.feedforward else 0.0,
+                ],
+            ]
+        ).astype(np.float64)
+
+
+@njit(cache=True)
+def _clip(x, lim):  # pragma: no cover - compiled
+    return min(max(x, -lim), lim)
+
+
+@njit(cache=True)
+def _pid_kernel(eta, nu, ref, integ, g, pv, dt, sat, tau):  # pragma: no cover - compiled
+    # ref: [x, y, z, vx, vy, vz, psi, psi_dot] in NED
+    phi = eta[3]
+    th = eta[4]
+    psi = eta[5]
+    e = np.empty(4)
+    for k in range(3):
+        e[k] = ref[k] - eta[k]
+    e[3] = (ref[6] - psi + math.pi) % (2.0 * math.pi) - math.pi
+    vd_w = np.empty(4)
+    for k in range(4):
+        if not sat[k]:
+            integ[k] = _clip(integ[k] + e[k] * dt, g[8 + k])
+        ff = ref[3 + k] if k < 3 else ref[7]
+        vd_w[k] = ff + g[k] * e[k] + g[4 + k] * integ[k]
+    # speed limits
+    hs = math.hypot(vd_w[0], vd_w[1])
+    if hs > g[28]:
+        vd_w[0] *= g[28] / hs
+        vd_w[1] *= g[28] / hs
+    vd_w[2] = _clip(vd_w[2], g[29])
+    vd_w[3] = _clip(vd_w[3], g[30])
+    cphi = math.cos(phi)
+    sphi = math.sin(phi)
+    cth = math.cos(th)
+    sth = math.sin(th)
+    cpsi = math.cos(psi)
+    spsi = math.sin(psi)
+    # R^T v (R = Rz Ry Rx)
+    r00 = cpsi * cth
+    r01 = -spsi * cphi + cpsi * sth * sphi
+    r02 = spsi * sphi + cpsi * cphi * sth
+    r10 = spsi * cth
+    r11 = cpsi * cphi + sphi * sth * spsi
+    r12 = -cpsi * sphi + sth * spsi * cphi
+    r20 = -sth
+    r21 = cth * sphi
+    r22 = cth * cphi
+    nud = np.zeros(6)
+    nud[0] = r00 * vd_w[0] + r10 * vd_w[1] + r20 * vd_w[2]
+    nud[1] = r01 * vd_w[0] + r11 * vd_w[1] + r21 * vd_w[2]
+    nud[2] = r02 * vd_w[0] + r12 * vd_w[1] + r22 * vd_w[2]
+    nud[5] = (vd_w[3] * cth - sphi * nu[4]) / cphi
+    idx = (0, 1, 2, 5)
+    for k in range(6):
+        tau[k] = 0.0
+    if g[31] > 0.5:
+        zero = np.zeros(6)
+        ed = np.empty(6)
+        nd = np.empty(6)
+        _dyn_row(eta, nud, zero, pv, ed, nd)
+        # tau_ff = -M nd  (M at pv[36:72])
+        for a in range(4):
+            i = idx[a]
+            acc = 0.0
+            for j in range(6):
+                acc -= pv[36 + i * 6 + j] * nd[j]
+            tau[i] = acc
+    for a in range(4):
+        i = idx[a]
+        ev = nud[i] - nu[i]
+        if not sat[a]:
+            integ[4 + a] = _clip(integ[4 + a] + ev * dt, g[20 + a])
+        tau[i] += g[24 + a] * (g[12 + a] * ev + g[16 + a] * integ[4 + a])
+
+
+def pid_step(
+    eta: NDArray[np.float64],
+    nu: NDArray[np.float64],
+    ref_ned: NDArray[np.float64],
+    integrators: NDArray[np.float64],
+    gains_packed: NDArray[np.float64],
+    params: BlueROV2Params,
+    dt: float,
+    saturated: NDArray[np.bool_],
+) -> NDArray[np.float64]:
+    """One control step (pure apart from updating ``integrators`` in place).
+
+    Parameters
+    ----------
+    eta, nu : ndarray (6,)
+        NED pose and body velocity.
+    ref_ned : ndarray (8,)
+        Reference in NED: position (3, m), velocity (3, m/s), yaw (rad), yaw rate (rad/s).
+    integrators : ndarray (8,)
+        Integrator state (updated in place).
+    gains_packed : ndarray
+        :meth:`PIDGains.packed` output.
+    params : BlueROV2Params
+    dt : float
+        Control period, s.
+    saturated : ndarray of bool (4,)
+        Axes (x, y, z, yaw) the previous allocation could not deliver (freezes their integrators).
+
+    Returns
+    -------
+    ndarray (6,)
+        Demanded generalised force [X, Y, Z, 0, 0, N] in the body frame, N and N m.
+    """
+    tau = np.empty(6)
+    _pid_kernel(eta, nu, ref_ned, integrators, gains_packed, params.packed, dt, saturated, tau)
+    return tau
+
+
+class CascadedPID:
+    """Stateful wrapper around :func:`pid_step` for one vehicle.
+
+    Parameters
+    ----------
+    params : BlueROV2Params
+    gains : PIDGains
+    dt : float
+        Control period, s (default 0.02 s = 50 Hz).
+    """
+
+    def __init__(
+        self, params: BlueROV2Params, gains: PIDGains | None = None, dt: float = 0.02
+    ) -> None:
+        if not math.isfinite(dt) or dt <= 0:
+            raise ValueError(f"dt = {dt!r} must be finite and > 0")
+        self.params = params
+        self.gains = gains or PIDGains()
+        self.dt = float(dt)
+        self._g = self.gains.packed(params)
+        self.integrators = np.zeros(N_INTEGRATORS)
+        self.saturated = np.zeros(4, dtype=np.bool_)
+
+    def reset(self) -> None:
+        """Zero the integrators."""
+        self.integrators[:] = 0.0
+        self.saturated[:] = False
+
+    def __call__(
+        self, eta: NDArray[np.float64], nu: NDArray[np.float64], ref_ned: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """Demanded generalised force (6,) for NED state and reference (see :func:`pid_step`)."""
+        return pid_step(
+            eta, nu, ref_ned, self.integrators, self._g, self.params, self.dt, self.saturated
+        )

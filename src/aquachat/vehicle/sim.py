@@ -1,0 +1,493 @@
+"""Task and loop layers: track timed trajectories with cascaded PID + allocation, record results.
+
+* :class:`TrackingTask` (one vehicle): trajectory reference (scenario frame) -> NED reference ->
+  :func:`~aquachat.vehicle.control.pid_step` -> ``ThrustAllocator``
+  (rebuilt with the new bounds when a :class:`~aquachat.vehicle.thrusters.ThrusterFault` starts).
+* :func:`simulate` steps a :class:`~aquachat.vehicle.physics.Physics` holding all vehicles (one
+  batched RK4 call per control step) and returns one :class:`SimResult` per vehicle.
+
+Control rate: 50 Hz by default (``dt = 0.02 s``), RK4 with 2 sub-steps (100 Hz); the thrust
+command is
+held over the control period.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+from numpy.typing import ArrayLike, NDArray
+
+from aquachat.guidance.trajectory import Trajectory
+from aquachat.vehicle.allocation import ThrustAllocator
+from aquachat.vehicle.control import N_INTEGRATORS, PIDGains, _pid_kernel
+from aquachat.vehicle.dynamics import rotation_matrix
+from aquachat.vehicle.frames import (
+    ned_to_scenario_position,
+    ned_to_scenario_yaw,
+    wrap_angle,
+)
+from aquachat.vehicle.params import BlueROV2Params
+from aquachat.vehicle.physics import Physics
+from aquachat.vehicle.thruster_config import BLUEROV2_K, N_THRUSTERS
+from aquachat.vehicle.thrusters import ThrusterFault, ThrusterParams, health_at, thruster_power
+
+__all__ = [
+    "DEFAULT_WEIGHTS",
+    "CurrentModel",
+    "VehicleSpec",
+    "TrackingTask",
+    "SimResult",
+    "simulate",
+]
+
+DEFAULT_WEIGHTS: tuple[float, ...] = (1.0, 1.0, 1.0, 0.01, 0.01, 1.0)
+"""Allocator row weights (X, Y, Z, K, M, N) used unless a vehicle gives its own.
+
+Roll and pitch are left to hydrostatics (weight 0.01): the paper's K has rank 5 with left null
+vector ~ (-0.072, -0.001, 0, -0.018, 0.997, 0), so a surge force comes with a pitch moment
+``M ~= 0.072 X``; demanding ``M = 0`` at full weight would cost surge authority."""
+
+AXES: tuple[str, ...] = ("x", "y", "z", "yaw")
+
+
+@dataclass(frozen=True)
+class CurrentModel:
+    """Ocean current as a disturbance force tau_d: constant plus optional random gusts.
+
+    Parameters
+    ----------
+    force : 3 floats
+        Constant force in the scenario frame (x east, y north, z up), N.
+    gust_std : float
+        Stationary standard deviation of each horizontal gust component, N (0 = no gusts).
+    gust_time_constant : float
+        Correlation time of the first-order Gauss-Markov gusts, s.
+    """
+
+    force: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    gust_std: float = 0.0
+    gust_time_constant: float = 5.0
+
+    def __post_init__(self) -> None:
+        f = np.asarray(self.force, dtype=float)
+        if f.shape != (3,) or not np.all(np.isfinite(f)):
+            raise ValueError(f"CurrentModel.force must be 3 finite numbers, got {self.force!r}")
+        if not math.isfinite(self.gust_std) or self.gust_std < 0:
+            raise ValueError(f"CurrentModel.gust_std = {self.gust_std!r} must be >= 0")
+        if not math.isfinite(self.gust_time_constant) or self.gust_time_constant <= 0:
+            raise ValueError(
+                f"CurrentModel.gust_time_constant = {self.gust_time_constant!r} must be > 0"
+            )
+
+    @property
+    def force_ned(self) -> NDArray[np.float64]:
+        """Constant force in NED, N."""
+        return ned_to_scenario_position(np.asarray(self.force, dtype=float))
+
+    def next_gust(
+        self, gust: NDArray[np.float64], dt: float, rng: np.random.Generator
+    ) -> NDArray[np.float64]:
+        """Advance a horizontal NED gust state (2,) by ``dt`` (exact Gauss-Markov update)."""
+        a = math.exp(-dt / self.gust_time_constant)
+        return a * gust + self.gust_std * math.sqrt(1.0 - a * a) * rng.standard_normal(2)
+
+
+@dataclass(frozen=True)
+class VehicleSpec:
+    """One vehicle of a simulation.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        Reference to track (scenario frame).
+    faults : sequence of ThrusterFault
+        Faults with their onset times.
+    weights : 6 floats or None
+        Allocator row weights (X, Y, Z, K, M, N); ``None`` = :data:`DEFAULT_WEIGHTS`.
+    gains : PIDGains or None
+    initial_position : 3 floats or None
+        Start position (scenario frame, m); ``None`` = the trajectory's first point.
+    initial_yaw : float or None
+        Start yaw (scenario frame, rad); ``None`` = the trajectory's first yaw.
+    K : 6x6 array or None
+        Thruster configuration (default the paper's BlueROV2 K).
+    model : BlueROV2Params or None
+        Parameters the controller believes (feed-forward, effective masses); ``None`` = the plant's.
+        A different value models parameter mismatch.
+    """
+
+    trajectory: Trajectory
+    faults: tuple[ThrusterFault, ...] = ()
+    weights: tuple[float, ...] | None = None
+    gains: PIDGains | None = None
+    initial_position: tuple[float, float, float] | None = None
+    initial_yaw: float | None = None
+    K: NDArray[np.float64] | None = field(default=None, repr=False, compare=False)
+    model: BlueROV2Params | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.trajectory, Trajectory):
+            raise TypeError(
+                f"VehicleSpec.trajectory must have duration and sample(t), got {self.trajectory!r}"
+            )
+        for f in self.faults:
+            if not isinstance(f, ThrusterFault):
+                raise TypeError(f"VehicleSpec.faults must hold ThrusterFault, got {f!r}")
+        _as_weights(self.weights)
+        if self.K is not None:
+            k = np.asarray(self.K, dtype=float)
+            if k.shape != (6, N_THRUSTERS) or not np.all(np.isfinite(k)):
+                raise ValueError(f"VehicleSpec.K must be a finite 6x6 matrix, got shape {k.shape}")
+
+
+@njit(cache=True)
+def _achieved(kmat, u, tau, ach, sat):  # pragma: no cover - compiled
+    """ach = K u; sat[a] = the allocation misses the demand on axis a (X, Y, Z, N)."""
+    for i in range(6):
+        acc = 0.0
+        for j in range(u.shape[0]):
+            acc += kmat[i, j] * u[j]
+        ach[i] = acc
+    for a in range(4):
+        i = a if a < 3 else 5
+        sat[a] = abs(ach[i] - tau[i]) > 1e-3 + 1e-3 * abs(tau[i])
+
+
+@njit(cache=True)
+def _ref_to_ned(pos, vel, yaw, yaw_rate, out):  # pragma: no cover - compiled
+    """Scenario-frame reference -> NED (same map as :mod:`aquachat.vehicle.frames`)."""
+    out[0] = pos[1]
+    out[1] = pos[0]
+    out[2] = -pos[2]
+    out[3] = vel[1]
+    out[4] = vel[0]
+    out[5] = -vel[2]
+    out[6] = (math.pi / 2.0 - yaw + math.pi) % (2.0 * math.pi) - math.pi
+    out[7] = -yaw_rate
+
+
+@njit(cache=True)
+def _record(buf, r, eta, nu, thr, health, ref, cmd, dem, ach):  # pragma: no cover - compiled
+    """Write one sample of every vehicle into buf[vehicle, r, :] (layout: see simulate)."""
+    for i in range(eta.shape[0]):
+        for j in range(6):
+            buf[i, r, j] = eta[i, j]
+            buf[i, r, 6 + j] = nu[i, j]
+            buf[i, r, 12 + j] = thr[i, j]
+            buf[i, r, 20 + j] = cmd[i, j]
+            buf[i, r, 26 + j] = dem[i, j]
+            buf[i, r, 32 + j] = ach[i, j]
+            buf[i, r, 38 + j] = health[i, j]
+        buf[i, r, 18] = ref[i, 6]
+        for j in range(3):
+            buf[i, r, 44 + j] = ref[i, j]
+
+
+class TrackingTask:
+    """Reference + cascaded PID + thrust allocation for one vehicle (the 'task' layer).
+
+    Parameters
+    ----------
+    spec : VehicleSpec
+    params : BlueROV2Params
+    thrusters : ThrusterParams
+    dt : float
+        Control period, s.
+    """
+
+    def __init__(
+        self, spec: VehicleSpec, params: BlueROV2Params, thrusters: ThrusterParams, dt: float
+    ) -> None:
+        self.spec = spec
+        self.params = spec.model if spec.model is not None else params
+        params = self.params
+        self.dt = float(dt)
+        self.K = np.asarray(BLUEROV2_K if spec.K is None else spec.K, dtype=float)
+        self.weights = np.asarray(DEFAULT_WEIGHTS if spec.weights is None else spec.weights, float)
+        self._gains = (spec.gains or PIDGains()).packed(params)
+        self._pv = params.packed
+        self._thrusters = thrusters
+        self.integrators = np.zeros(N_INTEGRATORS)
+        self.saturated = np.zeros(4, dtype=np.bool_)
+        self._faults = tuple(spec.faults)
+        self._fault_times = sorted({f.at_s for f in self._faults})
+        self.health = np.ones(N_THRUSTERS)
+        lo, hi = thrusters.bounds(self.health)
+        self.allocator = ThrustAllocator(self.K, lo, hi, self.weights)
+        self._next_fault = 0
+        self.ref = np.zeros(8)
+
+    def update_health(self, t: float) -> bool:
+        """Apply faults whose onset is <= t; returns True when the health changed."""
+        changed = False
+        while (
+            self._next_fault < len(self._fault_times)
+            and t >= self._fault_times[self._next_fault] - 1e-12
+        ):
+            self._next_fault += 1
+            changed = True
+        if changed:
+            self.health = health_at(t + 1e-12, self._faults)
+            lo, hi = self._thrusters.bounds(self.health)
+            self.allocator = self.allocator.with_bounds(lo, hi)
+        return changed
+
+    def reference(self, t: float) -> NDArray[np.float64]:
+        """NED reference (8,) [x, y, z, vx, vy, vz, psi, psi_dot] at time t."""
+        pos, vel, yaw, yaw_rate = self.spec.trajectory.sample(t)
+        _ref_to_ned(pos, vel, float(yaw), float(yaw_rate), self.ref)
+        return self.ref
+
+    def command_into(
+        self,
+        eta: NDArray[np.float64],
+        nu: NDArray[np.float64],
+        t: float,
+        thrust_cmd: NDArray[np.float64],
+        demand: NDArray[np.float64],
+        achieved: NDArray[np.float64],
+    ) -> None:
+        """Like :meth:`command`, writing into the given (6,) rows."""
+        ref = self.reference(t)
+        _pid_kernel(
+            eta, nu, ref, self.integrators, self._gains, self._pv, self.dt, self.saturated, demand
+        )
+        u = self.allocator.solve(demand)
+        thrust_cmd[:] = u
+        _achieved(self.K, u, demand, achieved, self.saturated)
+
+    def command(
+        self, eta: NDArray[np.float64], nu: NDArray[np.float64], t: float
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Thrust command (6,), demanded force (6,) and achievable force ``K u`` (6,) at time t."""
+        u, tau, ach = np.empty(6), np.empty(6), np.empty(6)
+        self.command_into(eta, nu, t, u, tau, ach)
+        return u, tau, ach
+
+
+@dataclass(frozen=True)
+class SimResult:
+    """Recorded time series of one vehicle (scenario frame unless stated).
+
+    Attributes
+    ----------
+    t : (N,) s
+    position : (N, 3) m
+    yaw, roll, pitch : (N,) rad
+    body_velocity : (N, 6) body [u, v, w, p, q, r]
+    reference_position : (N, 3) m
+    reference_yaw : (N,) rad
+    thrust_cmd : (N, 6) N (allocator output before saturation by the plant)
+    thrust : (N, 6) N (actual, after the lag)
+    tau_demand, tau_achieved : (N, 6) body generalised force demanded / ``K u``, N and N m
+    health : (N, 6)
+    """
+
+    t: NDArray[np.float64]
+    position: NDArray[np.float64]
+    yaw: NDArray[np.float64]
+    roll: NDArray[np.float64]
+    pitch: NDArray[np.float64]
+    body_velocity: NDArray[np.float64]
+    reference_position: NDArray[np.float64]
+    reference_yaw: NDArray[np.float64]
+    thrust_cmd: NDArray[np.float64]
+    thrust: NDArray[np.float64]
+    tau_demand: NDArray[np.float64]
+    tau_achieved: NDArray[np.float64]
+    health: NDArray[np.float64]
+
+    @property
+    def errors(self) -> NDArray[np.float64]:
+        """Tracking errors (N, 4): reference - actual in x, y, z (m) and wrapped yaw (rad)."""
+        e = np.empty((self.t.size, 4))
+        e[:, :3] = self.reference_position - self.position
+        e[:, 3] = wrap_angle(self.reference_yaw - self.yaw)
+        return e
+
+    def mean_abs_error(self) -> dict[str, float]:
+        """Mean absolute error per axis {'x', 'y', 'z', 'yaw'} over the whole run."""
+        m = np.mean(np.abs(self.errors), axis=0)
+        return {a: float(v) for a, v in zip(AXES, m, strict=True)}
+
+    @property
+    def depth(self) -> NDArray[np.float64]:
+        """Depth below the surface (N,), m (positive down)."""
+        return -self.position[:, 2]
+
+    @property
+    def x(self) -> NDArray[np.float64]:
+        """Scenario x (N,), m."""
+        return self.position[:, 0]
+
+    @property
+    def y(self) -> NDArray[np.float64]:
+        """Scenario y (N,), m."""
+        return self.position[:, 1]
+
+    @property
+    def z(self) -> NDArray[np.float64]:
+        """Scenario z (N,), m (up)."""
+        return self.position[:, 2]
+
+    @property
+    def power(self) -> NDArray[np.float64]:
+        """Electrical power per thruster (N, 6), W (T200 fit at 16 V)."""
+        return thruster_power(self.thrust)
+
+    @property
+    def energy_wh(self) -> float:
+        """Electrical energy of all thrusters over the run, Wh (trapezoidal)."""
+        p = self.power.sum(axis=1)
+        if self.t.size < 2:
+            return 0.0
+        return float(np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(self.t)) / 3600.0)
+
+    @property
+    def duration(self) -> float:
+        """Simulated time, s."""
+        return float(self.t[-1] - self.t[0]) if self.t.size else 0.0
+
+
+def simulate(
+    vehicles: Sequence[VehicleSpec],
+    duration: float | None = None,
+    *,
+    dt: float = 0.02,
+    substeps: int = 2,
+    params: BlueROV2Params | None = None,
+    thrusters: ThrusterParams | None = None,
+    current: CurrentModel | None = None,
+    rng: np.random.Generator | None = None,
+    record_every: int = 1,
+    on_step: Callable[[float, Physics], None] | None = None,
+) -> list[SimResult]:
+    """Simulate vehicles tracking their trajectories; one batched plant step per control step.
+
+    Parameters
+    ----------
+    vehicles : sequence of VehicleSpec
+    duration : float or None
+        Simulated time, s; ``None`` = the longest trajectory's duration.
+    dt : float
+        Control period, s (50 Hz default).
+    substeps : int
+        RK4 sub-steps per control period.
+    params, thrusters : parameters (defaults: BlueROV2, T200 with 0.2 s lag)
+    current : CurrentModel or None
+        Disturbance; gusts need ``rng``.
+    rng : numpy.random.Generator or None
+        Only source of randomness (gusts).
+    record_every : int
+        Record every k-th control step (the first and last step are always recorded).
+    on_step : callable(t, physics) or None
+        Optional progress/plotting callback after each step.
+
+    Returns
+    -------
+    list of SimResult
+        One per vehicle, in order.
+    """
+    if not vehicles:
+        raise ValueError("vehicles must contain at least one VehicleSpec")
+    if int(record_every) != record_every or record_every < 1:
+        raise ValueError(f"record_every = {record_every!r} must be an integer >= 1")
+    params = params or BlueROV2Params()
+    thrusters = thrusters or ThrusterParams()
+    if current is not None and current.gust_std > 0 and rng is None:
+        raise ValueError("current.gust_std > 0 needs an explicit numpy.random.Generator rng")
+    if duration is None:
+        duration = max(v.trajectory.duration for v in vehicles)
+    if not math.isfinite(duration) or duration < 0:
+        raise ValueError(f"duration = {duration!r} must be finite and >= 0")
+    n = len(vehicles)
+    kmats = np.stack(
+        [np.asarray(BLUEROV2_K if v.K is None else v.K, dtype=float) for v in vehicles]
+    )
+    phys = Physics(n, params, thrusters, kmats, dt=dt, substeps=substeps)
+    tasks = [TrackingTask(v, params, thrusters, dt) for v in vehicles]
+    for i, v in enumerate(vehicles):
+        p0, _, y0, _ = v.trajectory.sample(0.0)
+        pos = p0 if v.initial_position is None else np.asarray(v.initial_position, float)
+        yaw = y0 if v.initial_yaw is None else float(v.initial_yaw)
+        phys.set_pose(i, pos, yaw)
+
+    steps = int(round(duration / dt))
+    rec_idx = sorted(set(range(0, steps + 1, record_every)) | {steps})
+    n_rec = len(rec_idx)
+    rec_mask = np.zeros(steps + 1, dtype=bool)
+    rec_mask[rec_idx] = True
+    t_rec = np.empty(n_rec)
+    # per vehicle and sample: eta 0:6, nu 6:12, thrust 12:18, ref yaw 18, cmd 20:26,
+    # demand 26:32, achieved 32:38, health 38:44, ref position 44:47 (NED)
+    buf = np.zeros((n, n_rec, 47))
+    cmd = phys.command_buffer
+    dem = np.zeros((n, 6))
+    ach = np.zeros((n, 6))
+    refs = np.zeros((n, 8))
+    tau_d = phys.disturbance_buffer
+    gust = np.zeros((n, 2))
+    f_const = current.force_ned if current is not None else np.zeros(3)
+    use_current = current is not None and (np.any(f_const != 0) or current.gust_std > 0)
+    r_i = 0
+    for k in range(steps + 1):
+        t = k * dt
+        for i, task in enumerate(tasks):
+            if task.update_health(t):
+                phys.set_health(i, task.health)
+            task.command_into(phys.eta[i], phys.nu[i], t, cmd[i], dem[i], ach[i])
+            refs[i] = task.ref
+        if rec_mask[k]:
+            t_rec[r_i] = t
+            _record(buf, r_i, phys.eta, phys.nu, phys.thrust, phys.health, refs, cmd, dem, ach)
+            r_i += 1
+        if k == steps:
+            break
+        if use_current:
+            assert current is not None
+            for i in range(n):
+                f = f_const.copy()
+                if current.gust_std > 0:
+                    assert rng is not None
+                    gust[i] = current.next_gust(gust[i], dt, rng)
+                    f[:2] += gust[i]
+                rot = rotation_matrix(phys.eta[i, 3], phys.eta[i, 4], phys.eta[i, 5])
+                tau_d[i, :3] = rot.T @ f  # world (NED) force -> body frame
+        phys.step(cmd, tau_d)
+        if on_step is not None:
+            on_step(phys.time, phys)
+
+    results = []
+    for i in range(n):
+        b = buf[i]
+        results.append(
+            SimResult(
+                t=t_rec.copy(),
+                position=ned_to_scenario_position(b[:, 0:3]),
+                yaw=ned_to_scenario_yaw(b[:, 5]),
+                roll=b[:, 3].copy(),
+                pitch=b[:, 4].copy(),
+                body_velocity=b[:, 6:12].copy(),
+                reference_position=ned_to_scenario_position(b[:, 44:47]),
+                reference_yaw=ned_to_scenario_yaw(b[:, 18]),
+                thrust_cmd=b[:, 20:26].copy(),
+                thrust=b[:, 12:18].copy(),
+                tau_demand=b[:, 26:32].copy(),
+                tau_achieved=b[:, 32:38].copy(),
+                health=b[:, 38:44].copy(),
+            )
+        )
+    return results
+
+
+def _as_weights(w: ArrayLike | None) -> tuple[float, ...] | None:
+    if w is None:
+        return None
+    a = np.asarray(w, dtype=float)
+    if a.shape != (6,) or not np.all(np.isfinite(a)) or np.any(a < 0):
+        raise ValueError(f"VehicleSpec.weights must be 6 finite numbers >= 0, got {w!r}")
+    return tuple(float(x) for x in a)
