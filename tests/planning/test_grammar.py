@@ -11,6 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from aquachat.bench.cases import paper_example_plan_text
 from aquachat.planning.grammar import (
     ActionSyntaxError,
     PlanRead,
@@ -32,27 +33,8 @@ from aquachat.planning.plan import DIRECTIONS, InspectNet, MoveTo, Plan, RovPlan
 FAST = settings(max_examples=120, deadline=None,
                 suppress_health_check=[HealthCheck.too_slow])
 
-# The paper's Fig. "full-plan", verbatim.
-PAPER_FULL_PLAN = """{
-  "ROV1": {
-    "Plan": ["move_to('cage_1', {'x': 3.0, 'y': 0.0, 'z': 0.0})",
-      "inspect_net('cage_1', {'direction':'top-to-bottom', 'method':'standard', 'distance':3})",
-      "move_to('docking_station_1', {'x': 10.0, 'y': 0.0, 'z': 0.0})"],
-    "BatteryStatus": "15%",
-    "ThrusterStatus": "Faulty Thrusters: 1"},
-  "ROV2": {
-    "Plan": ["move_to('cage_2', {'x': 17.0, 'y': 20.0, 'z': 0.0})",
-      "inspect_net('cage_2', {'direction':'top-to-bottom', 'method':'standard', 'distance':3})",
-      "move_to('cage_3', {'x': 17.0, 'y': -20.0, 'z': 0.0})",
-      "inspect_net('cage_3', {'direction':'bottom-to-top', 'method':'standard', 'distance':3})",
-      "move_to('cage_4', {'x': -17.0, 'y': 20.0, 'z': 0.0})",
-      "inspect_net('cage_4', {'direction':'top-to-bottom', 'method':'standard', 'distance':3})",
-      "move_to('cage_5', {'x': -17.0, 'y': -20.0, 'z': 0.0})",
-      "inspect_net('cage_5', {'direction':'bottom-to-top', 'method':'standard', 'distance':3})",
-      "move_to('docking_station_2', {'x': 25.0, 'y': 25.0, 'z': 0.0})"],
-    "BatteryStatus": "0%",
-    "ThrusterStatus": "All Thrusters Functional"}
-}"""
+# The paper's Fig. "full-plan", verbatim (shipped as package data).
+PAPER_FULL_PLAN = paper_example_plan_text()
 
 T2B, B2T = "top-to-bottom", "bottom-to-top"
 PAPER_EXPECTED = Plan({

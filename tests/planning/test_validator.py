@@ -10,6 +10,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from aquachat.bench.cases import paper_example_plan_text
 from aquachat.planning.grammar import format_thruster_status
 from aquachat.planning.intent import Assignment, MissionIntent
 from aquachat.planning.plan import InspectNet, MoveTo, Plan, RovPlan
@@ -29,37 +30,7 @@ W0 = builtin_scenario("paper-w0")
 W4 = builtin_scenario("paper-w4")
 T2B, B2T = "top-to-bottom", "bottom-to-top"
 
-PAPER_DOC = {
-    "ROV1": {
-        "Plan": [
-            "move_to('cage_1', {'x': 3.0, 'y': 0.0, 'z': 0.0})",
-            "inspect_net('cage_1', {'direction':'top-to-bottom', 'method':'standard', "
-            "'distance':3})",
-            "move_to('docking_station_1', {'x': 10.0, 'y': 0.0, 'z': 0.0})",
-        ],
-        "BatteryStatus": "15%",
-        "ThrusterStatus": "Faulty Thrusters: 1",
-    },
-    "ROV2": {
-        "Plan": [
-            "move_to('cage_2', {'x': 17.0, 'y': 20.0, 'z': 0.0})",
-            "inspect_net('cage_2', {'direction':'top-to-bottom', 'method':'standard', "
-            "'distance':3})",
-            "move_to('cage_3', {'x': 17.0, 'y': -20.0, 'z': 0.0})",
-            "inspect_net('cage_3', {'direction':'bottom-to-top', 'method':'standard', "
-            "'distance':3})",
-            "move_to('cage_4', {'x': -17.0, 'y': 20.0, 'z': 0.0})",
-            "inspect_net('cage_4', {'direction':'top-to-bottom', 'method':'standard', "
-            "'distance':3})",
-            "move_to('cage_5', {'x': -17.0, 'y': -20.0, 'z': 0.0})",
-            "inspect_net('cage_5', {'direction':'bottom-to-top', 'method':'standard', "
-            "'distance':3})",
-            "move_to('docking_station_2', {'x': 25.0, 'y': 25.0, 'z': 0.0})",
-        ],
-        "BatteryStatus": "0%",
-        "ThrusterStatus": "All Thrusters Functional",
-    },
-}
+PAPER_DOC = json.loads(paper_example_plan_text())
 
 
 # --------------------------------------------------------------------------------------------

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from importlib import resources
 
 from aquachat.planning.intent import Assignment, MissionIntent
 from aquachat.planning.plan import MoveTo, Plan
@@ -22,9 +23,20 @@ __all__ = [
     "check_case",
     "get_case",
     "intermediate_dockings",
+    "paper_example_plan_text",
 ]
 
 CAGES = ("cage_1", "cage_2", "cage_3", "cage_4", "cage_5")
+
+
+def paper_example_plan_text() -> str:
+    """The paper's example plan (Fig. "full-plan") verbatim: JSON text for world W0.
+
+    It is *not* valid under RULES.md (ROV2 ends at 0 % battery); kept as the reference reject case.
+    """
+    return resources.files("aquachat.bench").joinpath("data", "paper_full_plan.json").read_text(
+        encoding="utf-8"
+    )
 
 
 def intermediate_dockings(plan: Plan, rov: str) -> int:

@@ -1,0 +1,237 @@
+"""Command-line interface: ``aquachat``.
+
+Exit codes: 0 success / valid plan; 1 ``validate``: the plan is invalid; 2 refused instruction,
+infeasible mission, or bad input (unreadable or invalid scenario or plan file). Errors go to stderr.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+__all__ = ["app", "main"]
+
+app = typer.Typer(
+    name="aquachat",
+    help="Verified LLM-assisted multi-ROV inspection planning for aquaculture net pens.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+scenario_app = typer.Typer(
+    no_args_is_help=True, help="Show built-in scenarios and the file schema."
+)
+app.add_typer(scenario_app, name="scenario")
+
+_out = Console(highlight=False, soft_wrap=True)
+_err = Console(stderr=True, highlight=False, soft_wrap=True)
+
+ScenarioOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--scenario",
+        "-s",
+        help="Built-in scenario id (see `aquachat scenarios`) or a YAML/JSON scenario file. "
+        "Default: paper-w0.",
+    ),
+]
+
+
+def _fail(message: str, code: int = 2) -> typer.Exit:
+    _err.print(f"[bold red]error:[/] {message}", markup=True)
+    return typer.Exit(code)
+
+
+def _load_scenario(ref: str | None):  # noqa: ANN202 - returns Scenario
+    from aquachat.world import ScenarioError, resolve_scenario
+
+    try:
+        return resolve_scenario(ref)
+    except ScenarioError as err:
+        raise _fail(str(err)) from None
+
+
+def _register_subapps() -> None:
+    from aquachat.bench.cli import app as bench_app
+
+    app.add_typer(bench_app, name="bench", help="Reproduce and extend the paper's experiments.")
+
+
+_register_subapps()
+
+
+
+# ---------------------------------------------------------------------------------- scenarios
+@app.command("scenarios")
+def scenarios_cmd(
+    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable list.")] = False,
+) -> None:
+    """List the built-in scenarios (the worlds of CASES.md)."""
+    from aquachat.world import list_scenarios
+
+    rows = list_scenarios()
+    if as_json:
+        _out.print_json(data=[r.__dict__ for r in rows])
+        return
+    table = Table(title="built-in scenarios")
+    for col in ("id", "version", "cages", "stations", "ROVs", "title"):
+        table.add_column(col)
+    for r in rows:
+        counts = (r.version, r.n_cages, r.n_stations, r.n_rovs)
+        table.add_row(r.id, *map(str, counts), r.title)
+    _out.print(table)
+
+
+@scenario_app.command("show")
+def scenario_show(
+    ref: Annotated[str, typer.Argument(help="Scenario id or file.")],
+    fmt: Annotated[str, typer.Option("--format", "-f", help="yaml or json")] = "yaml",
+) -> None:
+    """Print a scenario as YAML (default) or JSON."""
+    from aquachat.world import dump_scenario
+
+    if fmt not in ("yaml", "json"):
+        raise _fail(f"--format: value {fmt!r}: must be 'yaml' or 'json'")
+    sys.stdout.write(dump_scenario(_load_scenario(ref), fmt))
+
+
+@scenario_app.command("schema")
+def scenario_schema() -> None:
+    """Print the JSON Schema of scenario files."""
+    from aquachat.world import scenario_json_schema
+
+    sys.stdout.write(json.dumps(scenario_json_schema(), indent=2) + "\n")
+
+
+# ---------------------------------------------------------------------------------- plan
+def _print_plan_table(plan, report) -> None:  # noqa: ANN001
+    from aquachat.planning.plan import InspectNet, MoveTo
+
+    for rov, rp in plan.items():
+        table = Table(title=f"{rov}  battery {rp.battery_status}  ({rp.thruster_status})")
+        table.add_column("#", justify="right")
+        table.add_column("action")
+        table.add_column("target")
+        table.add_column("details")
+        for i, a in enumerate(rp.actions):
+            if isinstance(a, MoveTo):
+                details = f"x={a.x:.2f} y={a.y:.2f} z={a.z:.2f}"
+            elif isinstance(a, InspectNet):
+                details = f"{a.direction}, {a.method}, distance {a.distance:g} m"
+            else:  # pragma: no cover - Action is closed
+                details = ""
+            table.add_row(str(i), a.kind, a.target, details)
+        if not rp.actions:
+            table.add_row("-", "(no action)", "", "")
+        _out.print(table)
+    _out.print(report.to_text(), markup=False)
+
+
+@app.command("plan")
+def plan_cmd(
+    instruction: Annotated[
+        str, typer.Argument(help='Operator instruction, e.g. "Inspect all fish nets".')
+    ],
+    scenario: ScenarioOpt = None,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print the plan as the paper's JSON document.")
+    ] = False,
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", "-o", help="Also write the paper-JSON plan to this file."),
+    ] = None,
+    time_limit: Annotated[
+        float, typer.Option("--time-limit", min=0.01, help="Planner time limit (s).")
+    ] = 10.0,
+) -> None:
+    """Turn an instruction into a verified plan (offline: rule interpreter + exact planner)."""
+    from aquachat.planning.exact import InfeasibleMission, plan_exact
+    from aquachat.planning.intent import IntentError
+    from aquachat.planning.interpret import describe_intent, interpret
+    from aquachat.planning.validator import validate_plan
+
+    world = _load_scenario(scenario)
+    try:
+        intent = interpret(instruction, world)
+    except IntentError as err:
+        raise _fail(f"instruction refused: {err.reason}") from None
+    try:
+        result = plan_exact(world, intent, time_limit_s=time_limit)
+    except InfeasibleMission as err:
+        raise _fail(f"mission infeasible: {err}") from None
+    report = validate_plan(result.plan, world, intent)
+    doc = result.plan.to_paper_json()
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+    if as_json:
+        sys.stdout.write(json.dumps(doc, indent=2) + "\n")
+    else:
+        _out.print(f"[bold]{world.id}[/] v{world.version}: {describe_intent(intent, world)}")
+        _print_plan_table(result.plan, report)
+        gap = "proven optimal" if result.optimal else f"gap {100 * result.gap:.2f} %"
+        _out.print(
+            f"total travel {result.total_distance_m:.2f} m (lower bound "
+            f"{result.lower_bound_m:.2f} m, {gap}), planned in {1000 * result.wall_time_s:.1f} ms"
+        )
+    if not report.valid:  # the planner must never emit an invalid plan: say so loudly
+        _err.print(report.to_text(), markup=False)
+        raise _fail("internal error: the planner produced a plan the validator rejects", 3)
+
+
+# ---------------------------------------------------------------------------------- validate
+@app.command("validate")
+def validate_cmd(
+    plan_file: Annotated[Path, typer.Argument(help="Plan document (the paper's JSON format).")],
+    scenario: ScenarioOpt = None,
+    instruction: Annotated[
+        str | None,
+        typer.Option("--instruction", "-i", help="Check the task rule against this instruction "
+                     "(default: inspect all cages)."),
+    ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Findings as JSON.")] = False,
+) -> None:
+    """Validate a plan file against a scenario: exit 0 valid, 1 invalid, 2 unreadable input."""
+    from aquachat.planning.intent import IntentError
+    from aquachat.planning.interpret import interpret
+    from aquachat.planning.validator import validate_plan
+
+    world = _load_scenario(scenario)
+    try:
+        text = plan_file.read_text(encoding="utf-8")
+    except OSError as err:
+        raise _fail(f"cannot read plan file {plan_file}: {err.strerror or err}") from None
+    intent = None
+    if instruction is not None:
+        try:
+            intent = interpret(instruction, world)
+        except IntentError as err:
+            raise _fail(f"instruction refused: {err.reason}") from None
+    report = validate_plan(text, world, intent)
+    if as_json:
+        sys.stdout.write(report.to_json() + "\n")
+    else:
+        _out.print(report.to_text(), markup=False)
+    raise typer.Exit(0 if report.valid else 1)
+
+
+# ---------------------------------------------------------------------------------- mission
+def _register_mission_commands() -> None:
+    from aquachat.mission.cli import mission_cmd, simulate_cmd
+
+    app.command("simulate")(simulate_cmd)
+    app.command("mission")(mission_cmd)
+
+
+_register_mission_commands()
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()

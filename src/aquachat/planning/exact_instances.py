@@ -1,0 +1,80 @@
+"""Random planning instances for tests and benchmarks of the exact planner.
+
+:func:`random_instance` builds a seeded world of ``n_cages`` cages on a jittered square grid
+(spacing ``spacing`` m, so nets never overlap), ``n_stations`` docking stations just outside
+two opposite edges of the farm, and ``n_rovs`` healthy ROVs at random depths and battery levels.
+All randomness comes from the ``numpy.random.Generator`` passed in.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from aquachat.world.models import Scenario
+
+__all__ = ["random_instance"]
+
+
+def random_instance(
+    rng: np.random.Generator,
+    n_rovs: int = 10,
+    n_cages: int = 50,
+    n_stations: int = 4,
+    *,
+    spacing: float = 12.0,
+    battery_range: tuple[float, float] = (40.0, 100.0),
+    instance_id: str = "random",
+) -> Scenario:
+    """A random world (see the module docstring).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Source of all randomness.
+    n_rovs, n_cages, n_stations : int
+        Sizes, each >= 1.
+    spacing : float
+        Grid spacing of the cage centres (m), >= 8 (a 5 m net plus two 3 m standoffs need 6).
+    battery_range : (float, float)
+        Uniform range of the initial battery levels (percent), within 0..100.
+    instance_id : str
+        Scenario id.
+
+    Returns
+    -------
+    Scenario
+    """
+    for name, v in (("n_rovs", n_rovs), ("n_cages", n_cages), ("n_stations", n_stations)):
+        if int(v) != v or v < 1:
+            raise ValueError(f"{name} = {v!r}: must be an integer >= 1")
+    if not spacing >= 8.0:
+        raise ValueError(f"spacing = {spacing!r} m: must be >= 8 m so nets do not overlap")
+    lo, hi = battery_range
+    if not 0.0 <= lo <= hi <= 100.0:
+        raise ValueError(f"battery_range = {battery_range!r}: must satisfy 0 <= lo <= hi <= 100")
+    side = math.ceil(math.sqrt(n_cages))
+    cells = rng.permutation(side * side)[:n_cages]
+    jitter = (spacing - 8.0) / 2.0
+    cages = [
+        {"id": f"cage_{i + 1}",
+         "x": float(spacing * (c % side) + rng.uniform(-jitter, jitter)),
+         "y": float(spacing * (c // side) + rng.uniform(-jitter, jitter))}
+        for i, c in enumerate(cells)
+    ]
+    ext = spacing * side
+    stations = [
+        {"id": f"docking_station_{i + 1}", "x": float(rng.uniform(0.0, ext)),
+         "y": float(-rng.uniform(6.0, 10.0) if i % 2 else ext + rng.uniform(0.0, 4.0))}
+        for i in range(n_stations)
+    ]
+    rovs = [
+        {"id": f"ROV{i + 1}",
+         "position": [float(rng.uniform(0.0, ext)), float(rng.uniform(0.0, ext)),
+                      float(-rng.uniform(0.0, 3.0))],
+         "battery": float(rng.uniform(lo, hi))}
+        for i in range(n_rovs)
+    ]
+    return Scenario.model_validate(
+        {"id": instance_id, "cages": cages, "docking_stations": stations, "rovs": rovs})
