@@ -90,22 +90,34 @@ def _w0_doc() -> dict:
     return builtin_scenario("paper-w0").model_dump(mode="json")
 
 
+def _set(path: str, value):  # noqa: ANN001, ANN202
+    """A mutation that sets doc[...path...] = value (path like 'rovs.0.battery')."""
+
+    def apply(doc: dict) -> None:
+        *parents, last = path.split(".")
+        node = doc
+        for key in parents:
+            node = node[int(key)] if key.isdigit() else node[key]
+        node[int(last) if last.isdigit() else last] = value
+
+    return apply
+
+
 @pytest.mark.parametrize(
     ("mutate", "expected"),
     [
-        (lambda d: d.update(colour="red"), ["colour: unknown key"]),
-        (lambda d: d["cages"][0].update(diameter=-5), ["cages[0].diameter: value -5", "greater than 0"]),
-        (lambda d: d["rovs"][0].update(battery=140), ["rovs[0].battery: value 140", "100"]),
-        (lambda d: d["rovs"][1].update(faulty_thrusters=[7]), ["rovs[1].faulty_thrusters[0]: value 7",
-                                                               "6"]),
-        (lambda d: d["cages"][1].update(id="cage_1"), ["cages[1].id: value 'cage_1': duplicate id"]),
-        (lambda d: d["rovs"][0].update(battery="full"), ["rovs[0].battery: value \"full\"", "number"]),
-        (lambda d: d["rovs"][0].update(position=[0, 0, 3]), ["rovs[0].position", "above the surface"]),
-        (lambda d: d["cages"][0].update(net_bottom=1), ["cages[0].net_bottom: value 1"]),
-        (lambda d: d["rovs"][0].update(faulty_thrusters=[2, 2]), ["rovs[0].faulty_thrusters", "repeat"]),
-        (lambda d: d["rovs"][0].update(health=[1, 1, 1, 1, 1, 1.5]), ["rovs[0].health[5]: value 1.5"]),
-        (lambda d: d["cages"][0].update(id="pen one"), ["cages[0].id: value \"pen one\""]),
-        (lambda d: d["cages"][0].update(x=float("nan")), ["cages[0].x"]),
+        (_set("colour", "red"), ["colour: unknown key"]),
+        (_set("cages.0.diameter", -5), ["cages[0].diameter: value -5", "greater than 0"]),
+        (_set("rovs.0.battery", 140), ["rovs[0].battery: value 140", "100"]),
+        (_set("rovs.1.faulty_thrusters", [7]), ["rovs[1].faulty_thrusters[0]: value 7", "6"]),
+        (_set("cages.1.id", "cage_1"), ["cages[1].id: value 'cage_1': duplicate id"]),
+        (_set("rovs.0.battery", "full"), ['rovs[0].battery: value "full"', "number"]),
+        (_set("rovs.0.position", [0, 0, 3]), ["rovs[0].position", "above the surface"]),
+        (_set("cages.0.net_bottom", 1), ["cages[0].net_bottom: value 1"]),
+        (_set("rovs.0.faulty_thrusters", [2, 2]), ["rovs[0].faulty_thrusters", "repeat"]),
+        (_set("rovs.0.health", [1, 1, 1, 1, 1, 1.5]), ["rovs[0].health[5]: value 1.5"]),
+        (_set("cages.0.id", "pen one"), ['cages[0].id: value "pen one"']),
+        (_set("cages.0.x", float("nan")), ["cages[0].x"]),
         (lambda d: d.pop("rovs"), ["rovs: required field is missing"]),
     ],
 )
