@@ -214,6 +214,7 @@ def test_generated_scenarios_round_trip(cages, battery, faulty):
         docking_stations=[{"id": "docking_station_1", "x": 0, "y": 0}],
         rovs=[{"id": "ROV1", "position": (1, 2, -3), "battery": battery,
                "faulty_thrusters": sorted(faulty)}],
+        rules={"standoff": max(d for _, _, d, _ in cages) / 2 + 0.5},
     )
     for fmt in ("yaml", "json"):
         import yaml
@@ -222,3 +223,17 @@ def test_generated_scenarios_round_trip(cages, battery, faulty):
         data = json.loads(text) if fmt == "json" else yaml.safe_load(text)
         assert parse_scenario(data) == s
     assert set(s.rovs[0].failed_thrusters) == faulty
+
+
+def test_standoff_must_clear_every_net():
+    doc = _w0_doc()
+    doc["cages"][2]["diameter"] = 6.0  # radius 3 m: the 3 m standoff would touch the net
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(doc)
+    text = str(info.value)
+    assert "cages[2].diameter: value 6" in text and "rules.standoff" in text
+    doc["rules"] = {"standoff": 3.45}  # 3.45 - 0.1 = 3.35 = 3.0 + 0.35: exactly at the limit
+    assert parse_scenario(doc).rules.standoff == 3.45
+    doc["rules"] = {"standoff": 3.44}
+    with pytest.raises(ScenarioError):
+        parse_scenario(doc)

@@ -21,6 +21,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 __all__ = [
     "BLUEROV2_K_ROWS",
     "CAGE_ID_PATTERN",
+    "MIN_STANDOFF_CLEARANCE_M",
     "ROV_ID_PATTERN",
     "STATION_ID_PATTERN",
     "Cage",
@@ -47,6 +48,11 @@ BLUEROV2_K_ROWS: tuple[tuple[float, ...], ...] = (
     (0.051, 0.051, -0.051, -0.051, 0.002, -0.002),
     (-0.167, 0.167, 0.175, -0.175, 0.0, 0.0),
 )
+
+#: Closest an inspection point may come to a net (m): the standoff circle, less its tolerance, must
+#: clear every net by this much. It is above the path planner's 0.3 m safety margin
+#: (:data:`aquachat.guidance.geometry.DEFAULT_MARGIN`), so every inspection point is reachable.
+MIN_STANDOFF_CLEARANCE_M = 0.35
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 
@@ -301,6 +307,17 @@ class Scenario(_Frozen):
                 if item.id in seen:
                     raise ValueError(f"{name}[{k}].id: value {item.id!r}: duplicate id")
                 seen.add(item.id)
+        closest = self.rules.standoff - self.rules.standoff_tolerance
+        for k, cage in enumerate(self.cages):
+            if closest + 1e-9 < cage.radius + MIN_STANDOFF_CLEARANCE_M:
+                need = cage.radius + MIN_STANDOFF_CLEARANCE_M + self.rules.standoff_tolerance
+                raise ValueError(
+                    f"cages[{k}].diameter: value {cage.diameter:g}: inspection points "
+                    f"(rules.standoff {self.rules.standoff:g} m - tolerance "
+                    f"{self.rules.standoff_tolerance:g} m from the centre) must clear the net "
+                    f"(radius {cage.radius:g} m) by at least {MIN_STANDOFF_CLEARANCE_M} m; "
+                    f"raise rules.standoff to {need:g} m or more"
+                )
         if self.rules.min_battery >= self.rules.recharge_level:
             raise ValueError(
                 f"rules.min_battery ({self.rules.min_battery}) must be below "
