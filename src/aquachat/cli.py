@@ -221,17 +221,6 @@ def validate_cmd(
     raise typer.Exit(0 if report.valid else 1)
 
 
-# ---------------------------------------------------------------------------------- mission
-def _register_mission_commands() -> None:
-    from aquachat.mission.cli import mission_cmd, simulate_cmd
-
-    app.command("simulate")(simulate_cmd)
-    app.command("mission")(mission_cmd)
-
-
-_register_mission_commands()
-
-
 def main() -> None:
     """Console-script entry point."""
     app()
