@@ -81,7 +81,7 @@ import numbers
 import re
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 from aquachat.planning.plan import (
     Action,
@@ -247,11 +247,18 @@ _NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
 _NONFINITE = re.compile(r"[+-]?(?:infinity|inf|nan)(?![A-Za-z0-9_])", re.IGNORECASE)
 _NUMBER_TAIL = re.compile(r"[A-Za-z0-9_.]")
 _PUNCT = frozenset("(){}[],:=")
+# One-pass lexer for the common case (no escapes, no unusual characters); anything it cannot
+# take is handed to the exact, lazy _Lexer, which reports errors with their column.
+_FAST_TOKEN = re.compile(
+    r"""[ \t\r\n]*(?:(?P<p>[(){}\[\],:=])|'(?P<s1>[^'\\\n]*)'|"(?P<s2>[^"\\\n]*)"|"""
+    r"""(?P<n>[A-Za-z_][A-Za-z0-9_]*)|"""
+    r"""(?P<d>[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)(?![A-Za-z0-9_.]))""",
+    re.ASCII,
+)
 _ESCAPES = {"\\": "\\", "'": "'", '"': '"', "/": "/", "n": "\n", "t": "\t", "r": "\r"}
 
 
-@dataclass(frozen=True)
-class _Tok:
+class _Tok(NamedTuple):  # a tuple: tokens are made by the thousand, frozen dataclasses are slow
     kind: Literal["name", "string", "number", "punct", "end"]
     value: Any
     pos: int  # 0-based offset of the first character
@@ -361,6 +368,36 @@ class _Lexer:
 # parser
 
 
+def _fast_tokens(t: str) -> list[_Tok] | None:
+    """All tokens of ``t`` via :data:`_FAST_TOKEN`, or None when the text needs the full lexer."""
+    out: list[_Tok] = []
+    pos, n = 0, len(t)
+    match = _FAST_TOKEN.match
+    while True:
+        m = match(t, pos)
+        if m is None:
+            rest = t[pos:]
+            if rest.strip(" \t\r\n"):
+                return None
+            out.append(_Tok("end", None, n, ""))
+            return out
+        kind = m.lastgroup
+        start = m.start(kind) - (kind == "s1" or kind == "s2")  # strings: include the quote
+        src = t[start:m.end()]
+        if kind == "p":
+            out.append(_Tok("punct", src, start, src))
+        elif kind == "n":
+            out.append(_Tok("name", src, start, src))
+        elif kind == "d":
+            v = float(src)
+            if not math.isfinite(v):
+                return None
+            out.append(_Tok("number", v, start, src))
+        else:
+            out.append(_Tok("string", src[1:-1], start, src))
+        pos = m.end()
+
+
 class _LazyTokens:
     """Indexable view of a token iterator, filled on demand."""
 
@@ -380,7 +417,15 @@ class _Parser:
     def __init__(self, text: str):
         self.text = text
         self.lexer = _Lexer(text)
-        self.toks = _LazyTokens(self.lexer.tokens())
+        # Fast path: lex the whole text at once into a list (padded with end tokens so a
+        # look-ahead past the end reads "end"). Text the one-pass lexer cannot take goes to the
+        # lazy lexer, so a grammar error before a bad character is still the one reported.
+        self.toks: list[_Tok] | _LazyTokens
+        toks = _fast_tokens(text)
+        if toks is None:
+            self.toks = _LazyTokens(self.lexer.tokens())
+        else:
+            self.toks = toks + [toks[-1], toks[-1]]
         self.k = 0
 
     # helpers
