@@ -1,0 +1,125 @@
+"""Benchmark: thruster fault detection from ESC telemetry (:mod:`aquachat.mission.detection`).
+
+Run ``python benchmarks/bench_detection.py [--runs 200] [--seed 0] [--long-runs 12]``.
+
+1. A seeded batch of ``--runs`` 40 s single-ROV helix runs (random start, current up to 5 N,
+   1 N gusts, random ESC biases; 75 % with one fault: failed, or degraded to 0.3-0.7, random
+   thruster and onset; telemetry and motion measurements) for four conditions: current + rpm
+   (default noise), current only, current + rpm with 3x the noise the detector assumes, and
+   fouled props (degraded only, telemetry follows the command: only the motion path sees it).
+2. ``--long-runs`` fault-free 300 s runs for the false-alarm rate, with the nominal plant and
+   with a mismatched one (hydrodynamics x 1.3, +1 N buoyancy, z_g 0.03 m).
+3. Cost per ``FaultDetector.update`` (µs; telemetry only, and with the motion estimator) and per
+   ``TelemetryModel.measure``, with the ratio to one ``Physics.step`` of one vehicle measured in
+   the same run (the baseline).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from aquachat.bench.control import mismatched_plant
+from aquachat.mission.detection import (
+    DetectionStats,
+    DetectorParams,
+    FaultDetector,
+    TelemetryModel,
+    evaluate_detection,
+)
+from aquachat.vehicle.physics import Physics
+
+__all__ = ["main", "per_call_us", "print_stats"]
+
+
+def print_stats(title: str, stats: DetectionStats, seconds: float) -> None:
+    """Print the rows of :meth:`DetectionStats.table` under a title."""
+    print(f"\n## {title}  ({seconds:.1f} s wall)")
+    for name, value in stats.table():
+        print(f"  {name:<42} {value}")
+
+
+def per_call_us(fn: object, n: int) -> float:
+    """Best of 3 timings of ``n`` calls of ``fn()``, µs per call."""
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()  # type: ignore[operator]
+        best = min(best, time.perf_counter() - t0)
+    return best / n * 1e6
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point (see the module docstring)."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=200)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--long-runs", type=int, default=12)
+    ap.add_argument("--calls", type=int, default=20000)
+    args = ap.parse_args(argv)
+
+    conditions = [
+        ("current + rpm telemetry", {}),
+        ("current-only telemetry", {"report_rpm": False}),
+        ("current + rpm, 3x the assumed noise", {"noise_scale": 3.0}),
+        ("fouled props (telemetry-blind), degraded only", {"degraded_reads": "command",
+                                                           "p_failed": 0.0}),
+    ]
+    for title, kw in conditions:
+        t0 = time.perf_counter()
+        stats = evaluate_detection(args.runs, np.random.default_rng(args.seed), **kw)
+        print_stats(f"{title}, {args.runs} runs x 40 s", stats, time.perf_counter() - t0)
+
+    if args.long_runs > 0:
+        for title, plant in (("nominal plant", None), ("mismatched plant", mismatched_plant(1.3))):
+            t0 = time.perf_counter()
+            stats = evaluate_detection(
+                args.long_runs,
+                np.random.default_rng(args.seed + 1),
+                duration_s=300.0,
+                p_no_fault=1.0,
+                plant=plant,
+            )
+            print_stats(
+                f"fault-free, {title}, {args.long_runs} runs x 300 s",
+                stats,
+                time.perf_counter() - t0,
+            )
+
+    # cost per call
+    rng = np.random.default_rng(args.seed)
+    model = TelemetryModel()
+    cmd = np.array([6.0, -4.0, 3.0, 1.5, 2.0, -2.5])
+    tel = model.measure(cmd, cmd, np.ones(6), rng)
+    tel_cur = TelemetryModel(report_rpm=False).measure(cmd, cmd, np.ones(6), rng)
+    det = FaultDetector(DetectorParams(), 0.02)
+    phys = Physics(1)
+    phys_cmd = np.zeros((1, 6))
+    health = np.ones(6)
+    n = args.calls
+    us_update = per_call_us(lambda: det.update(1.0, cmd, tel), n)
+    us_update_cur = per_call_us(lambda: det.update(1.0, cmd, tel_cur), n)
+    nu = np.array([0.2, 0.05, 0.01, 0.0, 0.01, 0.08])
+    acc = np.zeros(6)
+    eta = np.zeros(6)
+    us_motion = per_call_us(lambda: det.update(1.0, cmd, tel, nu=nu, nu_dot_meas=acc, eta=eta), n)
+    us_measure = per_call_us(lambda: model.measure(cmd, cmd, health, rng), n)
+    us_step = per_call_us(lambda: phys.step(phys_cmd), n)
+    print(f"\n## cost per call ({n} calls, best of 3)")
+    print(f"  {'Physics.step, 1 vehicle (baseline)':<42} {us_step:7.2f} µs   1.00x")
+    for name, us in (
+        ("FaultDetector.update (current + rpm)", us_update),
+        ("FaultDetector.update (current only)", us_update_cur),
+        ("FaultDetector.update (+ motion estimator)", us_motion),
+        ("TelemetryModel.measure", us_measure),
+    ):
+        print(f"  {name:<42} {us:7.2f} µs   {us / us_step:.2f}x")
+    met = max(us_update, us_update_cur, us_motion) < 20.0
+    print(f"  target: update < 20 µs -> {'met' if met else 'MISSED'}")
+
+
+if __name__ == "__main__":
+    main()
