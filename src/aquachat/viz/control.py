@@ -11,22 +11,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from aquachat.vehicle.sim import SimResult
+from aquachat.viz._style import THRUSTER_COLORS as _COLORS
+from aquachat.viz._style import save_png as _save
 
 __all__ = ["plot_trajectory_comparison", "plot_thrust", "plot_errors", "save_control_figures"]
-
-_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
-
-
-def _save(fig: Figure, path: Path) -> Path:
-    FigureCanvasAgg(fig)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    return path
-
 
 def plot_trajectory_comparison(results: Mapping[str, SimResult], path: str | Path) -> Path:
     """3-D trajectories (scenario frame) of each condition against the reference (dashed)."""
