@@ -104,3 +104,11 @@ def test_console_script_runs_offline():
     bad = subprocess.run([sys.executable, "-m", "aquachat", "plan", "Use ROV7"],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "ROV7" in bad.stderr and bad.stdout == ""
+
+
+def test_scenario_capability_reports_authority():
+    res = runner.invoke(app, ["scenario", "capability", "paper-s4"])
+    assert res.exit_code == 0
+    assert "ROV1: NOT capable" in res.stdout and "ROV2: capable" in res.stdout
+    data = json.loads(runner.invoke(app, ["scenario", "capability", "paper-s4", "--json"]).stdout)
+    assert data["ROV1"]["capable"] is False and data["ROV2"]["capable"] is True

@@ -109,6 +109,25 @@ def scenario_schema() -> None:
     sys.stdout.write(json.dumps(scenario_json_schema(), indent=2) + "\n")
 
 
+@scenario_app.command("capability")
+def scenario_capability(
+    ref: Annotated[
+        str | None, typer.Argument(help="Scenario id or file (default paper-w0).")
+    ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable report.")] = False,
+) -> None:
+    """How much control authority each ROV's thruster faults leave (rule 6 and force per DOF)."""
+    from aquachat.planning.controllability import controllability_report
+
+    world = _load_scenario(ref)
+    reports = {r.id: controllability_report(r.K, r.health_factors) for r in world.rovs}
+    if as_json:
+        _out.print_json(data={k: v.to_dict() for k, v in reports.items()})
+        return
+    for rov_id, rep in reports.items():
+        _out.print(rep.to_text(rov_id), markup=False)
+
+
 # ---------------------------------------------------------------------------------- plan
 def _print_plan_table(plan, report) -> None:  # noqa: ANN001
     from aquachat.planning.plan import InspectNet, MoveTo
@@ -219,6 +238,17 @@ def validate_cmd(
     else:
         _out.print(report.to_text(), markup=False)
     raise typer.Exit(0 if report.valid else 1)
+
+
+# ---------------------------------------------------------------------------------- mission
+def _register_mission_commands() -> None:
+    from aquachat.mission.cli import mission_cmd, simulate_cmd
+
+    app.command("simulate")(simulate_cmd)
+    app.command("mission")(mission_cmd)
+
+
+_register_mission_commands()
 
 
 def main() -> None:

@@ -220,6 +220,42 @@ class TrackingTask:
         self.allocator = ThrustAllocator(self.K, lo, hi, self.weights)
         self._next_fault = 0
         self.ref = np.zeros(8)
+        self._trajectory: Trajectory = spec.trajectory
+        self._t_offset = 0.0
+
+    @property
+    def trajectory(self) -> Trajectory:
+        """The trajectory being tracked (see :meth:`set_trajectory`)."""
+        return self._trajectory
+
+    @property
+    def trajectory_start(self) -> float:
+        """Time (s) at which the current trajectory's own time 0 lies."""
+        return self._t_offset
+
+    def set_trajectory(self, trajectory: Trajectory, t0: float) -> None:
+        """Track ``trajectory`` from now on, its own time 0 at task time ``t0`` (s).
+
+        The PID integrators are kept (the reference is meant to be continuous at the switch).
+        """
+        if not isinstance(trajectory, Trajectory):
+            raise TypeError(f"trajectory must have duration and sample(t), got {trajectory!r}")
+        if not math.isfinite(t0):
+            raise ValueError(f"t0 = {t0!r} must be finite")
+        self._trajectory = trajectory
+        self._t_offset = float(t0)
+
+    def set_health_estimate(self, health: ArrayLike) -> None:
+        """Allocate with these health factors (6,) from now on, e.g. a fault detector's estimate
+        instead of the scheduled :class:`ThrusterFault` truth (which the plant applies)."""
+        d = np.asarray(health, dtype=float)
+        if d.shape != (N_THRUSTERS,) or not np.all(np.isfinite(d)):
+            raise ValueError(f"health must be {N_THRUSTERS} finite numbers, got {health!r}")
+        if np.any(d < 0.0) or np.any(d > 1.0):
+            raise ValueError(f"health = {d.tolist()} is outside the limit [0, 1]")
+        self.health = d.copy()
+        lo, hi = self._thrusters.bounds(self.health)
+        self.allocator = self.allocator.with_bounds(lo, hi)
 
     def update_health(self, t: float) -> bool:
         """Apply faults whose onset is <= t; returns True when the health changed."""
@@ -238,7 +274,7 @@ class TrackingTask:
 
     def reference(self, t: float) -> NDArray[np.float64]:
         """NED reference (8,) [x, y, z, vx, vy, vz, psi, psi_dot] at time t."""
-        pos, vel, yaw, yaw_rate = self.spec.trajectory.sample(t)
+        pos, vel, yaw, yaw_rate = self._trajectory.sample(t - self._t_offset)
         _ref_to_ned(pos, vel, float(yaw), float(yaw_rate), self.ref)
         return self.ref
 

@@ -1,0 +1,250 @@
+"""Event-triggered replanning: mid-mission faults, battery and blocked-path triggers, and that
+every replanned plan keeps every hard rule in its current-state world."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, event, given, settings
+from hypothesis import strategies as st
+
+from aquachat.guidance.rrt import RRTStarParams
+from aquachat.mission.executor import MissionConfig, MissionResult, run_mission
+from aquachat.mission.faults import parse_fault
+from aquachat.mission.replan import ExactReplanner, MissionState, ReplanError
+from aquachat.planning.controllability import is_capable
+from aquachat.planning.exact import plan_exact
+from aquachat.planning.intent import Assignment, MissionIntent
+from aquachat.planning.plan import InspectNet, MoveTo, Plan, RovPlan
+from aquachat.planning.validator import validate_plan
+from aquachat.world import Scenario, builtin_scenario
+
+
+def tiny_world() -> Scenario:
+    return Scenario.model_validate({
+        "id": "tiny-three-cages",
+        "cages": [
+            {"id": "cage_1", "x": 0.0, "y": 0.0, "net_bottom": -2.5},
+            {"id": "cage_2", "x": 12.0, "y": 0.0, "net_bottom": -2.5},
+            {"id": "cage_3", "x": 6.0, "y": 10.0, "net_bottom": -2.5},
+        ],
+        "docking_stations": [
+            {"id": "docking_station_1", "x": 6.0, "y": 4.0},
+            {"id": "docking_station_2", "x": 6.0, "y": -7.0},
+        ],
+        "rovs": [
+            {"id": "ROV1", "position": [-6.0, 0.0, -1.0], "battery": 100},
+            {"id": "ROV2", "position": [18.0, 0.0, -1.0], "battery": 100},
+        ],
+    })
+
+
+def assert_replans_valid(result: MissionResult) -> None:
+    for rec in result.replans:
+        world = rec.state.current_scenario()
+        intent = rec.state.remaining_intent()
+        report = validate_plan(rec.plan, world, intent)
+        assert report.valid, report.to_text()
+        inspected = sorted(c for rp in rec.plan.rovs.values() for c in rp.inspected)
+        assert inspected == sorted(rec.state.remaining_cages)
+
+
+# ---------------------------------------------------------------- S4-like mid-mission fault
+
+
+@pytest.fixture(scope="module")
+def fault_run() -> MissionResult:
+    """Paper-final world, exact plan, quick helix: ROV1 loses thruster 2 at 70 s (during its
+    first helix; still 4-DOF) and thruster 4 at 100 s (no longer 4-DOF)."""
+    world = builtin_scenario("paper-final")
+    plan = plan_exact(world).plan
+    assert plan["ROV1"].inspected  # ROV1 has work when the faults come
+    faults = [parse_fault("ROV1:T2@70s"), parse_fault("ROV1:T4@100s")]
+    return run_mission(world, plan, faults=faults, rng=np.random.default_rng(11),
+                       config=MissionConfig.quick())
+
+
+def test_faults_are_detected_without_the_truth(fault_run: MissionResult) -> None:
+    det = fault_run.events_of("fault_detected", "ROV1")
+    assert [e.data["thruster"] for e in det] == [2, 4]
+    assert det[0].data["health_estimate"] == 0.0 and det[1].data["health_estimate"] == 0.0
+    assert 70.0 < det[0].t < 72.0 and 100.0 < det[1].t < 102.0  # detection delay < 2 s
+    assert not fault_run.events_of("fault_detected", "ROV2")  # no false alarm
+    est = fault_run.rovs["ROV1"].trace.health_estimate
+    t = fault_run.rovs["ROV1"].trace.sim.t
+    assert np.all(est[t < 70.0] == 1.0)  # the allocator is not told at the onset...
+    assert np.all(est[t > det[1].t + 0.1][:, [1, 3]] == 0.0)  # ...but after the detection
+
+
+def test_first_fault_keeps_rov1_working(fault_run: MissionResult) -> None:
+    first = fault_run.replans[0]
+    assert first.reason == "fault" and first.trigger_rov == "ROV1"
+    assert first.state.capable("ROV1")
+    assert first.state.cages_in_progress.get("ROV1")  # it finishes its helix
+    assert first.plan["ROV1"].inspected  # and keeps inspecting
+    # allocator adapted: thruster 2 commanded 0 once detected
+    tr = fault_run.rovs["ROV1"].trace
+    after = tr.sim.t > fault_run.events_of("fault_detected", "ROV1")[0].t + 0.05
+    assert np.all(tr.sim.thrust_cmd[after][:, 1] == 0.0)
+
+
+def test_second_fault_docks_rov1_and_rov2_takes_over(fault_run: MissionResult) -> None:
+    r = fault_run
+    assert r.success, r.failure
+    second = r.replans[1]
+    assert not second.state.capable("ROV1")
+    acts = second.plan["ROV1"].actions
+    assert len(acts) == 1 and isinstance(acts[0], MoveTo) and acts[0].is_docking
+    assert r.events_of("aborted", "ROV1")  # the helix in progress was abandoned
+    assert r.rovs["ROV1"].docked and r.rovs["ROV1"].cages_inspected == ()
+    # every cage inspected, ROV1's remaining ones by ROV2
+    assert sorted(r.cages_inspected) == sorted(r.scenario.cage_ids)
+    assert set(second.state.remaining_cages) <= set(r.rovs["ROV2"].cages_inspected)
+    assert r.min_clearance_m > 0.23
+    assert_replans_valid(r)
+
+
+# ---------------------------------------------------------------------- other triggers
+
+
+def test_battery_below_plan_triggers_a_valid_replan() -> None:
+    world = tiny_world()
+    plan = plan_exact(world).plan
+    cfg = MissionConfig.quick(battery_capacity_wh=3.0)  # a tiny pack: physics drains fast
+    r = run_mission(world, plan, rng=np.random.default_rng(5), config=cfg)
+    ev = r.events_of("battery_below_plan")
+    assert ev
+    assert ev[0].data["battery_pct"] < ev[0].data["plan_battery_pct"] - cfg.battery_margin_pct
+    rec = next(x for x in r.replans if x.reason == "battery")
+    assert rec.state.batteries[ev[0].rov] == pytest.approx(ev[0].data["battery_pct"])
+    assert_replans_valid(r)
+
+
+def test_blocked_path_replans_then_fails_cleanly() -> None:
+    world = tiny_world()
+    plan = plan_exact(world).plan
+    rrt = RRTStarParams(step_size=0.05, max_iterations=1, goal_bias=0.0,
+                        try_straight_line=False)
+    r = run_mission(world, plan, rng=np.random.default_rng(1),
+                    config=MissionConfig.quick(rrt=rrt))
+    assert not r.success
+    assert "no path" in (r.failure or "")
+    assert r.events_of("blocked_path")
+    assert r.replans and all(x.reason == "blocked_path" for x in r.replans)
+    assert_replans_valid(r)
+
+
+def test_executor_refuses_an_invalid_replan() -> None:
+    """A plugged-in planner that breaks the rules never reaches a vehicle."""
+    world = builtin_scenario("paper-final")
+    plan = plan_exact(world).plan
+    calls: list[MissionState] = []
+
+    def bad_planner(state: MissionState) -> Plan:
+        calls.append(state)
+        return Plan({rid: RovPlan(()) for rid in state.scenario.rov_ids})  # no docking
+
+    r = run_mission(world, plan, faults=[parse_fault("ROV1:T2@20s")],
+                    rng=np.random.default_rng(2), config=MissionConfig.quick(),
+                    replanner=bad_planner)
+    assert len(calls) == 1 and calls[0].reason == "fault"
+    assert not r.success and "replanning" in (r.failure or "")
+    assert r.events_of("replan_failed") and not r.replans
+
+
+# ------------------------------------------------------------ ExactReplanner properties
+
+
+def _state(world: Scenario, positions, batteries, failed, done, intent=None) -> MissionState:
+    health = {}
+    for rid, fs in failed.items():
+        h = [1.0] * 6
+        for t in fs:
+            h[t - 1] = 0.0
+        health[rid] = tuple(h)
+    return MissionState(
+        scenario=world, intent=intent or MissionIntent.inspect_all(world), t_s=10.0,
+        reason="fault", trigger_rov="ROV1", positions=positions, batteries=batteries,
+        health=health, cages_done=tuple(done),
+    )
+
+
+def _free_point(data: st.DataObject, world: Scenario) -> tuple[float, float, float]:
+    x = -8.0 + data.draw(st.floats(0.0, 28.0))
+    y = -9.0 + data.draw(st.floats(0.0, 23.0))
+    z = -data.draw(st.floats(0.0, 4.0))
+    assume(all(math.hypot(x - c.x, y - c.y) > c.radius + 0.4 for c in world.cages))
+    return (x, y, z)
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_exact_replanner_keeps_every_hard_rule(data: st.DataObject) -> None:
+    world = tiny_world()
+    positions = {r: _free_point(data, world) for r in world.rov_ids}
+    batteries = {r: data.draw(st.floats(10.0, 100.0)) for r in world.rov_ids}
+    failed = {r: data.draw(st.sets(st.integers(1, 6), max_size=3)) for r in world.rov_ids}
+    done = data.draw(st.lists(st.sampled_from(world.cage_ids), unique=True, max_size=3))
+    state = _state(world, positions, batteries, failed, done)
+    try:
+        plan = ExactReplanner(time_limit_s=2.0)(state)
+    except ReplanError as err:
+        assert "no valid plan" in str(err)  # infeasible (battery / no capable ROV), said so
+        event("infeasible")
+        return
+    event("replanned")
+    report = validate_plan(plan, state.current_scenario(), state.remaining_intent())
+    assert report.valid, report.to_text()
+    assert sorted(c for rp in plan.rovs.values() for c in rp.inspected) == sorted(
+        state.remaining_cages)
+    for rid, rp in plan.items():  # an ROV without 4-DOF control only docks
+        if not state.capable(rid):
+            assert not rp.inspected and len(rp.actions) == 1
+
+
+def test_current_scenario_reflects_the_state() -> None:
+    world = tiny_world()
+    state = _state(world, {"ROV1": (1.0, 5.0, 0.2), "ROV2": (15.0, 1.0, -2.0)},
+                   {"ROV1": 42.0, "ROV2": 130.0}, {"ROV1": {2, 4}, "ROV2": set()}, ["cage_2"])
+    cur = state.current_scenario()
+    r1 = cur.rov_by_id["ROV1"]
+    assert r1.position == (1.0, 5.0, 0.0)  # clipped to the surface
+    assert r1.battery == 42.0 and cur.rov_by_id["ROV2"].battery == 100.0
+    assert r1.failed_thrusters == (2, 4)
+    assert not is_capable(r1.K, r1.health_factors)
+    assert state.remaining_cages == ("cage_1", "cage_3")
+
+
+def test_remaining_intent_hands_an_incapable_rovs_cages_to_others() -> None:
+    world = tiny_world()
+    intent = MissionIntent(cages=world.cage_ids, assignments=(
+        Assignment(rov="ROV1", cages=("cage_1", "cage_3")),
+        Assignment(rov="ROV2", cages=("cage_2",)),
+    ))
+    state = _state(world, {"ROV1": (-6.0, 0.0, -1.0), "ROV2": (18.0, 0.0, -1.0)},
+                   {"ROV1": 100.0, "ROV2": 100.0}, {"ROV1": {2, 4}, "ROV2": set()},
+                   ["cage_2"], intent)
+    rest = state.remaining_intent()
+    assert rest.cages == ("cage_1", "cage_3")
+    assert [a.rov for a in rest.assignments] == ["ROV2"]
+    assert rest.assignments[0].cages == ()
+    assert not rest.assignments[0].exclusive  # ROV1's cages need another owner
+    plan = ExactReplanner()(state)
+    assert set(plan["ROV2"].inspected) == {"cage_1", "cage_3"}
+    assert not plan["ROV1"].inspected
+
+
+def test_mission_state_requires_every_rov() -> None:
+    world = tiny_world()
+    with pytest.raises(ValueError, match="positions"):
+        MissionState(scenario=world, intent=MissionIntent.inspect_all(world), t_s=0.0,
+                     reason="fault", trigger_rov=None, positions={"ROV1": (0.0, 0.0, 0.0)},
+                     batteries={"ROV1": 1.0, "ROV2": 1.0},
+                     health={"ROV1": (1.0,) * 6, "ROV2": (1.0,) * 6})
+
+
+def test_inspect_net_helper_types() -> None:
+    # the replanned plans use the plan model's action classes
+    assert InspectNet("cage_1", "top-to-bottom").distance == 3.0
