@@ -270,12 +270,27 @@ def test_solution_is_feasible_and_satisfies_kkt(tau, health, weights) -> None:
     lo, hi = thrust_bounds(d)
     w = np.ones(6) if weights is None else np.array(weights)
     u = ThrustAllocator(K, lo, hi, weights).solve(tau_a)
+    # the minimiser does not depend on the weights' overall scale: certify at scale max(w) = 1
+    # (a raw vector like (7e-63, 0, ...) would sink below every tolerance of the certificate)
+    if w.max() > 0:
+        w = w / w.max()
     assert u.shape == (6,)
     assert np.all(u >= lo) and np.all(u <= hi)
     assert np.all(u[d == 0.0] == 0.0)
     scale = 1.0 + np.linalg.norm(np.sqrt(w) * tau_a) + 100.0 * np.sqrt(w.max())
     assert _kkt_violation(u, tau_a, lo, hi, w) <= 1e-8 * scale * (1.0 + w.max())
     assert _least_norm_certificate(np.sqrt(w)[:, None] * K, u, lo, hi, tol=1e-7)
+
+
+@pytest.mark.parametrize("scale", [1e-60, 1e-6, 1e6])
+def test_weight_scale_does_not_change_the_solution(scale) -> None:
+    lo, hi = thrust_bounds(np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0]))
+    w = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    tau = np.array([1.0, 0, 0, 0, 0, 0])
+    u1 = ThrustAllocator(K, lo, hi, w).solve(tau)
+    u2 = ThrustAllocator(K, lo, hi, scale * w).solve(tau)
+    np.testing.assert_allclose(u2, u1, atol=1e-12)
+    assert u1[3] == pytest.approx(-1.0 / 0.707)  # thruster 4 alone meets the surge demand
 
 
 @st.composite

@@ -122,6 +122,25 @@ def _check_weights(weights: ArrayLike | None, n: int) -> FloatArray:
     return w
 
 
+#: Weights below this fraction of the largest weight are treated as 0 (numerically meaningless).
+WEIGHT_RATIO_FLOOR = 1e-12
+
+
+def _normalised_weights(w: FloatArray) -> FloatArray:
+    """``w / max(w)`` with ratios below :data:`WEIGHT_RATIO_FLOOR` set to 0.
+
+    Scaling all weights by one positive factor does not change the minimiser, so the solver works
+    on weights of order 1 whatever the caller's scale (a weight vector like (7e-63, 0, ...) would
+    otherwise fall below every rank tolerance).
+    """
+    top = float(w.max()) if w.size else 0.0
+    if top <= 0.0:
+        return w.copy()
+    r = w / top
+    r[r < WEIGHT_RATIO_FLOOR] = 0.0
+    return r
+
+
 def _null_basis(A: FloatArray, live: NDArray[np.bool_]) -> FloatArray:
     """Orthonormal basis (m x k) of ``null(A[:, live])`` embedded in R^m (zero rows if dead)."""
     n, m = A.shape
@@ -621,7 +640,7 @@ class ThrustAllocator:
         n, m = Km.shape
         w = _check_weights(weights, n)
         lo_a, hi_a = _check_bounds(lo, hi, m)
-        sw = np.sqrt(w)
+        sw = np.sqrt(_normalised_weights(w))
         A = np.ascontiguousarray(sw[:, None] * Km)
         for arr in (Km, w, sw, A, lo_a, hi_a):
             arr.setflags(write=False)
