@@ -448,3 +448,26 @@ def test_heuristic_bounds_below_exact_optimum(seed: int) -> None:
               exact_mod._capacity_bound(P, time.perf_counter() + 5.0)]
     for b in bounds:
         assert 0.0 <= b <= best.total_distance_m + 1e-9
+
+
+def test_incapable_rov_gets_its_nearest_station_even_when_sharing_would_be_shorter():
+    """Distance alone would send crippled ROV1 to the slightly farther station so healthy ROV2
+    can end near its last cage; rule 6 puts the crippled vehicle first."""
+    from aquachat.planning.docking import forced_stations
+    from aquachat.planning.validator import validate_plan
+    from aquachat.world import Scenario
+
+    sc = Scenario.model_validate({
+        "id": "crippled-first",
+        "cages": [{"id": "cage_1", "x": 20.0, "y": 5.0}],
+        "docking_stations": [{"id": "docking_station_1", "x": 10.0, "y": 0.0},
+                             {"id": "docking_station_2", "x": -11.0, "y": 0.0}],
+        "rovs": [{"id": "ROV1", "position": [0.0, 0.0, -1.0], "battery": 80,
+                  "faulty_thrusters": [2, 4, 5]},
+                 {"id": "ROV2", "position": [25.0, 5.0, -1.0], "battery": 100}],
+    })
+    assert forced_stations(sc)["ROV1"][0] == "docking_station_1"
+    res = plan_exact(sc, MissionIntent.inspect_all(sc))
+    assert res.plan["ROV1"].final_target == "docking_station_1"
+    assert res.plan["ROV2"].final_target == "docking_station_2"
+    assert validate_plan(res.plan, sc).valid

@@ -455,11 +455,14 @@ def test_incapable_rov_must_take_nearest_free_station():
     assert f.limit == pytest.approx(9.0)
     near = make_plan(s4b, {"ROV1": ["docking_station_1"], "ROV2": [*rov2, "docking_station_3"]})
     assert validate_plan(near, s4b).valid
-    # when ROV2 ends at docking_station_1, docking_station_2 is the nearest free one
+    # the crippled ROV chooses first: a healthy ROV ending at docking_station_1 does not push
+    # ROV1 to the far station
     swapped = make_plan(S4, {"ROV1": ["docking_station_2"],
                              "ROV2": ["cage_4", "cage_5", "cage_1", "docking_station_2", "cage_3",
                                       "cage_2", "docking_station_1"]})
-    assert not errors(validate_plan(swapped, S4))
+    (f,) = errors(validate_plan(swapped, S4))
+    assert f.rule == "thrusters" and f.rov == "ROV1"
+    assert "nearest free station docking_station_1" in f.message
     detour = make_plan(S4, {"ROV1": ["docking_station_2", "docking_station_1"],
                             "ROV2": CLEAN_CASES["paper-s4"]["ROV2"]})
     (f,) = errors(validate_plan(detour, S4))

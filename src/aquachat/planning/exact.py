@@ -84,12 +84,14 @@ from __future__ import annotations
 import itertools
 import math
 import time
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from aquachat.planning.controllability import is_capable, lost_dofs
+from aquachat.planning.docking import forced_stations
 from aquachat.planning.exact_geom import (
     CageVisit,
     FixedPoint,
@@ -97,6 +99,7 @@ from aquachat.planning.exact_geom import (
     refine_route,
     route_length,
 )
+from aquachat.planning.grammar import format_battery_status, format_thruster_status
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.plan import DIRECTIONS, Action, InspectNet, MoveTo, Plan, RovPlan
 from aquachat.planning.rollout import rollout
@@ -196,43 +199,6 @@ class PlanResult:
 # problem set-up
 
 
-def _is_capable(K: np.ndarray, health: np.ndarray) -> bool:
-    try:
-        from aquachat.planning.controllability import is_capable
-    except ImportError:  # pragma: no cover - the module exists in the tree
-        cols = np.asarray(health) > 0.0
-        sub = np.asarray(K)[[0, 1, 2, 5]][:, cols]
-        return bool(sub.size) and int(np.linalg.matrix_rank(sub)) == 4
-    return bool(is_capable(K, health))
-
-
-def _lost_dofs(K: np.ndarray, health: np.ndarray) -> tuple[str, ...]:
-    try:
-        from aquachat.planning.controllability import lost_dofs
-    except ImportError:  # pragma: no cover
-        return ()
-    return tuple(lost_dofs(K, health))
-
-
-def _format_battery(level: float) -> str:
-    try:
-        from aquachat.planning.grammar import format_battery_status
-    except ImportError:  # pragma: no cover
-        text = f"{round(float(level), 2):.2f}".rstrip("0").rstrip(".")
-        return f"{'0' if text in ('-0', '') else text}%"
-    return format_battery_status(level)
-
-
-def _format_thrusters(failed: Iterable[int]) -> str:
-    try:
-        from aquachat.planning.grammar import format_thruster_status
-    except ImportError:  # pragma: no cover
-        nums = sorted(set(failed))
-        return ("Faulty Thrusters: " + ", ".join(map(str, nums))) if nums else \
-            "All Thrusters Functional"
-    return format_thruster_status(failed)
-
-
 @dataclass(frozen=True)
 class _Rov:
     """What the search needs of one ROV (derived from the world and the intent)."""
@@ -253,6 +219,7 @@ class _Rov:
     lost: tuple[str, ...]
     lpc: tuple[tuple[float, float], ...]  # lower-bound leg start -> cage entry [j][d], m
     lps: tuple[float, ...]  # start -> station [s], m
+    forced_final: int | None = None  # rule 6: the station an incapable ROV must dock at
 
     def m_min(self, k: int) -> int | None:
         """Least number of intermediate dockings for k inspections (None: impossible)."""
@@ -322,12 +289,17 @@ class _Problem:
                         s_best = min(range(ns), key=lambda q: out_i[q] + self.lsc[q][j][dj])
                         self.via[i][di][j][dj] = out_i[s_best] + self.lsc[s_best][j][dj]
                         self.via_s[i][di][j][dj] = s_best
-        self.rovs = [self._rov(rv) for rv in scenario.rovs]
+        forced = forced_stations(scenario)
+        self.rovs = [
+            replace(r, forced_final=self.station_ids.index(forced[r.id][0]))
+            if r.id in forced else r
+            for r in (self._rov(rv) for rv in scenario.rovs)
+        ]
 
     def _rov(self, rv: ROV) -> _Rov:
         sc, it, rules = self.scenario, self.intent, self.rules
         b0 = float(it.start_battery(sc, rv.id))
-        capable = _is_capable(rv.K, rv.health_factors)
+        capable = is_capable(rv.K, rv.health_factors)
         idle = rv.id in it.idle_rovs
         index = {c: i for i, c in enumerate(self.cage_ids)}
         allowed = frozenset(index[c] for c in self.cage_ids if it.may_inspect(sc, rv.id, c))
@@ -358,7 +330,7 @@ class _Problem:
         return _Rov(rv.id, (x, y, z), b0, capable, idle, allowed, required, ordered,
                     a.exclusive if a is not None else False, k0, kc, at_station,
                     tuple(rv.failed_thrusters),
-                    () if capable else _lost_dofs(rv.K, rv.health_factors), tuple(lpc), lps)
+                    () if capable else lost_dofs(rv.K, rv.health_factors), tuple(lpc), lps)
 
     # ---------------------------------------------------------------- explanation of rovs
     def describe_rov(self, rv: _Rov) -> str:
@@ -693,6 +665,8 @@ def _empty_route(P: _Problem, rv: _Rov, f: int) -> _Route | None:
     """The part of an ROV that inspects nothing and ends at station f."""
     if rv.capable and rv.at_station == f:
         return _Route((), None, (), 0.0, 0.0)
+    if rv.forced_final is not None and f != rv.forced_final:
+        return None  # rule 6: an incapable ROV docks at its nearest free station only
     if rv.b0 - P.mc * rv.lps[f] < P.rules.min_battery - 1e-9:
         return None
     d = rv.lps[f]
@@ -1616,7 +1590,7 @@ def _describe_route(P: _Problem, rv: _Rov, actions: Sequence[Action], level: flo
             parts.append(f"inspects {a.target} {a.direction}")
         elif isinstance(a, MoveTo) and a.is_docking:
             parts.append(("ends at " if i == len(actions) - 1 else "recharges at ") + a.target)
-    return f"{rv.id} " + ", ".join(parts) + f" ({_format_battery(level)} left)"
+    return f"{rv.id} " + ", ".join(parts) + f" ({format_battery_status(level)} left)"
 
 
 def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
@@ -1701,7 +1675,9 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
         level = ro.steps[-1].battery_on_arrival if ro.steps else rv.b0
         per_rov[rv.id] = ro.total_distance_m
         final_bat[rv.id] = level
-        rov_plans[rv.id] = RovPlan(acts, _format_battery(level), _format_thrusters(rv.failed))
+        rov_plans[rv.id] = RovPlan(
+            acts, format_battery_status(level), format_thruster_status(rv.failed)
+        )
         texts.append(_describe_route(P, rv, acts, level))
     total = math.fsum(per_rov.values())
     lower = min(lower, total)

@@ -34,9 +34,10 @@ Precise readings (numbers are the scenario's :class:`~aquachat.world.models.Rule
   reported (the later ones follow from it).
 - Rule 6: an ROV that is not capable (:func:`~aquachat.planning.controllability.is_capable`)
   inspects nothing, and its plan is exactly one ``move_to`` to the nearest docking station (3-D
-  distance from its start; ties by station number) that is not another ROV's final station
-  (where stations may be shared, see rule 7: one with room left); the stations of other
-  incapable ROVs count in world order. An empty plan is allowed when it starts at a station.
+  distance from its start; ties by station number). Incapable ROVs choose first, in world order,
+  each the nearest station with room left after the earlier ones
+  (:func:`aquachat.planning.docking.forced_stations`); capable ROVs must end elsewhere (rule 7).
+  An empty plan is allowed when it starts at a station.
 - Rule 7: a non-empty plan ends with ``move_to`` a docking station; an empty plan is allowed
   only when the ROV starts at a station (within ``station_tolerance`` horizontally and in z)
   and has no assigned cages. At most one ROV per final station while #ROVs <= #stations, else at
@@ -70,6 +71,7 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from aquachat.planning.controllability import CONTROLLED_DOF_NAMES, is_capable, lost_dofs
+from aquachat.planning.docking import forced_stations, station_capacity
 from aquachat.planning.grammar import (
     SyntaxIssue,
     parse_battery_status,
@@ -494,11 +496,6 @@ def _num(v: object) -> bool:
     return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(float(v))
 
 
-def _station_key(sid: str) -> tuple[int, str]:
-    tail = sid.rsplit("_", 1)[-1]
-    return (int(tail) if tail.isdigit() else 1 << 30, sid)
-
-
 def _d3(a: tuple[float, float, float], b: tuple[float, float, float]) -> float:
     return math.sqrt((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2 + (a[2] - b[2]) ** 2)
 
@@ -531,11 +528,6 @@ def _station_at(scenario: Scenario, p: tuple[float, float, float]) -> str | None
 def _has_task(intent: MissionIntent, rov: str) -> bool:
     a = intent.assignment_for(rov)
     return a is not None and len(a.cages) > 0
-
-
-def _station_capacity(scenario: Scenario) -> int:
-    n, m = len(scenario.rovs), len(scenario.docking_stations)
-    return 1 if n <= m else math.ceil(n / m)
 
 
 def _well_formed(a: object) -> bool:
@@ -741,36 +733,6 @@ def check_battery(ctx: CheckContext) -> list[Finding]:
     return out
 
 
-def _required_station(ctx: CheckContext, rov_id: str) -> tuple[str, float] | None:
-    """Nearest station with room left for an incapable ROV (rule 6), and its distance."""
-    sc = ctx.scenario
-    cap = _station_capacity(sc)
-    used: dict[str, int] = {}
-    for other, st in ctx.final_stations.items():
-        if other != rov_id and ctx.rovs.get(other) is not None and ctx.rovs[other].capable:
-            used[st] = used.get(st, 0) + 1
-    for other, orc in ctx.rovs.items():
-        if other == rov_id:
-            break
-        if not orc.capable:
-            req = _nearest_free(sc, orc.rov.position, used, cap)
-            if req is not None:
-                used[req[0]] = used.get(req[0], 0) + 1
-    return _nearest_free(sc, ctx.rovs[rov_id].rov.position, used, cap)
-
-
-def _nearest_free(
-    sc: Scenario, p: tuple[float, float, float], used: Mapping[str, int], cap: int
-) -> tuple[str, float] | None:
-    ranked = sorted(
-        (round(_d3(p, s.position), 9), _station_key(s.id), s.id) for s in sc.docking_stations
-    )
-    for d, _, sid in ranked:
-        if used.get(sid, 0) < cap:
-            return sid, d
-    return (ranked[0][2], ranked[0][0]) if ranked else None
-
-
 @register_check("thrusters", "error", description="rule 6: incapable ROVs dock at once")
 def check_thrusters(ctx: CheckContext) -> list[Finding]:
     """Rule 6: an ROV without 4-DOF control inspects nothing and docks at the nearest free
@@ -793,7 +755,7 @@ def check_thrusters(ctx: CheckContext) -> list[Finding]:
             continue
         if not acts and _station_at(sc, rc.rov.position) is not None:
             continue
-        req = _required_station(ctx, rov_id)
+        req = forced_stations(sc).get(rov_id)
         if req is None:
             continue
         req_id, req_d = req
@@ -848,7 +810,7 @@ def check_docking(ctx: CheckContext) -> list[Finding]:
                 "docking", "error", rov_id, None,
                 f"{rov_id} plan is empty but {rov_id} has assigned cages "
                 f"({_join(ctx.intent.assignment_for(rov_id).cages)})."))  # type: ignore[union-attr]
-    cap = _station_capacity(sc)
+    cap = station_capacity(sc)
     by_station: dict[str, list[str]] = {}
     for rov_id, st in ctx.final_stations.items():
         by_station.setdefault(st, []).append(rov_id)
@@ -948,7 +910,7 @@ def _docking_optimum(
     import numpy as np
     from scipy.optimize import linear_sum_assignment
 
-    cap = min(_station_capacity(sc), len(starts))
+    cap = min(station_capacity(sc), len(starts))
     slots = [s for s in sc.docking_stations for _ in range(cap)]
     cost = np.array([[_d3(p, s.position) for s in slots] for p in starts.values()])
     r, c = linear_sum_assignment(cost)
