@@ -33,38 +33,17 @@ from dataclasses import replace
 
 import numpy as np
 
+from aquachat.bench.cases import paper_final_plan
 from aquachat.guidance.geometry import obstacles_from_scenario
 from aquachat.guidance.helix import HelixTrajectory
 from aquachat.guidance.shortest import shortest_path
 from aquachat.guidance.trajectory import SequenceTrajectory
 from aquachat.mission.executor import MissionConfig, MissionResult, run_mission
-from aquachat.planning.plan import InspectNet, MoveTo, Plan, RovPlan
+from aquachat.planning.plan import MoveTo, Plan
 from aquachat.planning.validator import validate_plan
 from aquachat.vehicle.sim import VehicleSpec, simulate
 from aquachat.vehicle.thrusters import ThrusterFault
-from aquachat.world import Scenario, builtin_scenario
-
-
-def paper_final_plan(world: Scenario) -> Plan:
-    """The MAS plan: inspection points nearest to the previous position, alternating helices."""
-    routes = {"ROV1": (["cage_5", "cage_4", "cage_1"], "docking_station_1"),
-              "ROV2": (["cage_2", "cage_3"], "docking_station_2")}
-    out = {}
-    for rov_id, (cages, station) in routes.items():
-        pos = np.array(world.rov_by_id[rov_id].position, dtype=float)
-        acts: list = []
-        for k, cid in enumerate(cages):
-            c = world.cage_by_id[cid]
-            d = "top-to-bottom" if k % 2 == 0 else "bottom-to-top"
-            th = math.atan2(pos[1] - c.y, pos[0] - c.x)
-            z = c.net_top if d == "top-to-bottom" else c.net_bottom
-            p = (round(c.x + 3.0 * math.cos(th), 6), round(c.y + 3.0 * math.sin(th), 6), z)
-            acts += [MoveTo(cid, *p), InspectNet(cid, d)]
-            pos = np.array([p[0], p[1], c.net_bottom if z == c.net_top else c.net_top])
-        s = world.station_by_id[station]
-        acts.append(MoveTo(station, s.x, s.y, 0.0))
-        out[rov_id] = RovPlan(tuple(acts))
-    return Plan(out)
+from aquachat.world import Scenario
 
 
 def bare_baseline(
@@ -111,8 +90,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="shortened helices (MissionConfig.quick)")
     args = ap.parse_args()
 
-    world = builtin_scenario("paper-final")
-    plan = paper_final_plan(world)
+    world, plan = paper_final_plan()
     assert validate_plan(plan, world).valid
     base_cfg = MissionConfig.quick() if args.quick else MissionConfig()
 

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from aquachat.bench.cases import paper_final_plan
 from aquachat.guidance.geometry import (
     obstacles_from_scenario,
     point_clearance,
@@ -23,7 +24,7 @@ from aquachat.mission.executor import (
 from aquachat.mission.metrics import DEFAULT_BODY_RADIUS_M
 from aquachat.planning.plan import InspectNet, MoveTo, Plan, RovPlan
 from aquachat.planning.validator import validate_plan
-from aquachat.world import Scenario, builtin_scenario
+from aquachat.world import Scenario
 
 # ------------------------------------------------------------------------------------ helpers
 
@@ -72,14 +73,6 @@ def visit_plan(world: Scenario, routes: dict[str, tuple[list[str], str]]) -> Pla
 def tiny_plan(world: Scenario) -> Plan:
     return visit_plan(world, {"ROV1": (["cage_1"], "docking_station_1"),
                               "ROV2": (["cage_2"], "docking_station_2")})
-
-
-def paper_final_plan() -> tuple[Scenario, Plan]:
-    """The paper's MAS final plan (CASES.md 'Final-plan execution')."""
-    world = builtin_scenario("paper-final")
-    plan = visit_plan(world, {"ROV1": (["cage_5", "cage_4", "cage_1"], "docking_station_1"),
-                              "ROV2": (["cage_2", "cage_3"], "docking_station_2")})
-    return world, plan
 
 
 def assert_paths_clear(result: MissionResult, margin: float = PATH_MARGIN_M) -> None:

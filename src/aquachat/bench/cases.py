@@ -24,6 +24,7 @@ __all__ = [
     "get_case",
     "intermediate_dockings",
     "paper_example_plan_text",
+    "paper_final_plan",
 ]
 
 CAGES = ("cage_1", "cage_2", "cage_3", "cage_4", "cage_5")
@@ -37,6 +38,32 @@ def paper_example_plan_text() -> str:
     return resources.files("aquachat.bench").joinpath("data", "paper_full_plan.json").read_text(
         encoding="utf-8"
     )
+
+
+def paper_final_plan() -> tuple[Scenario, Plan]:
+    """The paper's final-plan experiment (CASES.md, Fig. "plan_3d"): world ``paper-final`` and the
+    MAS plan -- ROV1 cage_5, cage_4, cage_1 then docking_station_1; ROV2 (thrusters 2 and 5
+    failed) cage_2, cage_3 then docking_station_2 -- with the standoff points, helix directions
+    and depths chosen by the exact planner for the scenario's instruction, which fixes that
+    assignment and order.
+
+    Raises
+    ------
+    RuntimeError
+        If the plan does not have the paper's shape (a regression in the interpreter or planner).
+    """
+    from aquachat.planning.exact import plan_exact
+    from aquachat.planning.interpret import interpret
+
+    world = builtin_scenario("paper-final")
+    assert world.instruction is not None
+    plan = plan_exact(world, interpret(world.instruction, world)).plan
+    want = {"ROV1": (("cage_5", "cage_4", "cage_1"), "docking_station_1"),
+            "ROV2": (("cage_2", "cage_3"), "docking_station_2")}
+    got = {r: (p.inspected, p.final_target) for r, p in plan.items()}
+    if got != want:
+        raise RuntimeError(f"paper-final plan has the wrong shape: {got}, expected {want}")
+    return world, plan
 
 
 def intermediate_dockings(plan: Plan, rov: str) -> int:

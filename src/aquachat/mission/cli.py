@@ -224,7 +224,11 @@ def simulate_cmd(
 
 
 def mission_cmd(
-    instruction: Annotated[str, typer.Argument(help='Instruction, e.g. "Inspect all fish nets".')],
+    instruction: Annotated[
+        str | None,
+        typer.Argument(help='Instruction, e.g. "Inspect all fish nets" (default: the '
+                       "scenario's own instruction, else that one)."),
+    ] = None,
     scenario: ScenarioOpt = None,
     fault: FaultOpt = None,
     seed: SeedOpt = 0,
@@ -244,6 +248,8 @@ def mission_cmd(
 
     world = _load_world(scenario)
     faults = _faults(fault, world)
+    if instruction is None:
+        instruction = world.instruction or "Inspect all fish nets."
     try:
         intent = interpret(instruction, world)
     except IntentError as err:

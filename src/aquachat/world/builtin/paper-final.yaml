@@ -3,7 +3,7 @@ id: paper-final
 version: 1
 title: Final-plan execution world
 description: ROV1 healthy at 100 %, ROV2 at 100 % with thrusters 2 and 5 disabled (paper Fig. plan_3d).
-instruction: Inspect all fish nets.
+instruction: ROV1 inspects cage 5, cage 4 and cage 1 in this order, ROV2 inspects cage 2 then cage 3
 cages:
 - {id: cage_1, x: 0, y: 0}
 - {id: cage_2, x: 20, y: 20}
