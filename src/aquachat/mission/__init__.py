@@ -1,4 +1,10 @@
-"""aquachat.mission: building blocks of mission execution (issue 4).
+"""aquachat.mission: multi-ROV mission execution (the paper's Plan Execution Layer).
+
+* :mod:`~aquachat.mission.executor` -- :func:`run_mission`: all ROVs of a validated plan on one
+  simulated clock (RRT* paths, helices, docking), detection-driven allocation, replanning.
+* :mod:`~aquachat.mission.replan` -- the replanner interface and the exact-planner default.
+* :mod:`~aquachat.mission.faults` -- fault specs and the ``ROV2:T2@120s`` grammar.
+* :mod:`~aquachat.mission.detection` -- thruster fault detection from telemetry and motion.
 
 * :mod:`~aquachat.mission.battery` -- BlueROV2 pack energy model (thruster power + hotel load)
   and its comparison with the plan-level 25 %-per-inspection model.
@@ -28,6 +34,20 @@ from aquachat.mission.coverage import (
     net_patches,
     seen_mask,
 )
+from aquachat.mission.detection import (
+    DetectorParams,
+    FaultDetector,
+    TelemetryModel,
+)
+from aquachat.mission.executor import (
+    MissionConfig,
+    MissionError,
+    MissionResult,
+    PlanRefused,
+    mission_summary,
+    run_mission,
+)
+from aquachat.mission.faults import FaultSpec, FaultSpecError, parse_fault, parse_faults
 from aquachat.mission.metrics import (
     DEFAULT_BODY_RADIUS_M,
     DOF_NAMES,
@@ -50,9 +70,26 @@ from aquachat.mission.records import (
     read_run,
     to_json_value,
 )
+from aquachat.mission.replan import ExactReplanner, MissionState, Replanner
 
 __all__ = [
     "BLUEROV2_PACK",
+    "DetectorParams",
+    "ExactReplanner",
+    "FaultDetector",
+    "FaultSpec",
+    "FaultSpecError",
+    "MissionConfig",
+    "MissionError",
+    "MissionResult",
+    "MissionState",
+    "PlanRefused",
+    "Replanner",
+    "TelemetryModel",
+    "mission_summary",
+    "parse_fault",
+    "parse_faults",
+    "run_mission",
     "COLUMN_SCHEMA",
     "DEFAULT_BODY_RADIUS_M",
     "DEFAULT_COLUMNS",
