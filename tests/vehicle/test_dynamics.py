@@ -199,3 +199,13 @@ def test_divergence_check_raises_on_nan_and_runaway():
     with pytest.raises(SimulationDivergedError, match="speed .* exceeds the limit 0.5"):
         for _ in range(2000):
             ph2.step(np.array([[51.4, 51.4, -39.9, -39.9, 0, 0]]))
+
+
+def test_compiled_rotation_entries_match_the_array_rotation():
+    from aquachat.vehicle.dynamics import rotation_entries, rotation_matrix
+
+    rng = np.random.default_rng(7)
+    for phi, theta, psi in rng.uniform(-3.1, 3.1, size=(50, 3)):
+        got = np.array(rotation_entries(phi, theta, psi)).reshape(3, 3)
+        np.testing.assert_allclose(got, rotation_matrix(phi, theta, psi), atol=1e-15)
+        np.testing.assert_allclose(got @ got.T, np.eye(3), atol=1e-12)  # a rotation

@@ -30,7 +30,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from aquachat.vehicle.dynamics import _dyn_row
+from aquachat.vehicle.dynamics import _dyn_row, rotation_entries
 from aquachat.vehicle.params import BlueROV2Params
 
 __all__ = ["PIDGains", "CascadedPID", "pid_step", "N_INTEGRATORS"]
@@ -142,19 +142,8 @@ def _pid_kernel(eta, nu, ref, integ, g, pv, dt, sat, tau):  # pragma: no cover -
     cphi = math.cos(phi)
     sphi = math.sin(phi)
     cth = math.cos(th)
-    sth = math.sin(th)
-    cpsi = math.cos(psi)
-    spsi = math.sin(psi)
     # R^T v (R = Rz Ry Rx)
-    r00 = cpsi * cth
-    r01 = -spsi * cphi + cpsi * sth * sphi
-    r02 = spsi * sphi + cpsi * cphi * sth
-    r10 = spsi * cth
-    r11 = cpsi * cphi + sphi * sth * spsi
-    r12 = -cpsi * sphi + sth * spsi * cphi
-    r20 = -sth
-    r21 = cth * sphi
-    r22 = cth * cphi
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_entries(phi, th, psi)
     nud = np.zeros(6)
     nud[0] = r00 * vd_w[0] + r10 * vd_w[1] + r20 * vd_w[2]
     nud[1] = r01 * vd_w[0] + r11 * vd_w[1] + r21 * vd_w[2]

@@ -38,6 +38,7 @@ from aquachat.vehicle.params import BlueROV2Params
 
 __all__ = [
     "dynamics",
+    "rotation_entries",
     "rotation_matrix",
     "kinetic_energy",
     "potential_energy",
@@ -52,6 +53,19 @@ STATUS_NONFINITE = 1
 STATUS_RUNAWAY = 2
 
 
+@njit(cache=True, inline="always")
+def rotation_entries(phi, theta, psi):  # pragma: no cover - compiled
+    """ZYX-Euler rotation body -> NED, ``R = Rz(psi) Ry(theta) Rx(phi)`` (Fossen eq. 2.18), as
+    the nine entries (r00, r01, r02, r10, ..., r22) for the compiled kernels; the array version
+    is :func:`rotation_matrix`."""
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    return (cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st,
+            sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf,
+            -st, ct * sf, ct * cf)
+
+
 @njit(cache=True)
 def _dyn_row(eta, nu, tau, pv, eta_dot, nu_dot):  # pragma: no cover - compiled
     """One vehicle: write eta_dot (6) and nu_dot (6) for pose eta, velocity nu, force tau."""
@@ -62,8 +76,6 @@ def _dyn_row(eta, nu, tau, pv, eta_dot, nu_dot):  # pragma: no cover - compiled
     sphi = math.sin(phi)
     cth = math.cos(th)
     sth = math.sin(th)
-    cpsi = math.cos(psi)
-    spsi = math.sin(psi)
     u = nu[0]
     v = nu[1]
     w = nu[2]
@@ -71,15 +83,7 @@ def _dyn_row(eta, nu, tau, pv, eta_dot, nu_dot):  # pragma: no cover - compiled
     q = nu[4]
     r = nu[5]
     # kinematics: R = Rz Ry Rx
-    r00 = cpsi * cth
-    r01 = -spsi * cphi + cpsi * sth * sphi
-    r02 = spsi * sphi + cpsi * cphi * sth
-    r10 = spsi * cth
-    r11 = cpsi * cphi + sphi * sth * spsi
-    r12 = -cpsi * sphi + sth * spsi * cphi
-    r20 = -sth
-    r21 = cth * sphi
-    r22 = cth * cphi
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_entries(phi, th, psi)
     eta_dot[0] = r00 * u + r01 * v + r02 * w
     eta_dot[1] = r10 * u + r11 * v + r12 * w
     eta_dot[2] = r20 * u + r21 * v + r22 * w
