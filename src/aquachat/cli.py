@@ -1,7 +1,8 @@
 """Command-line interface: ``aquachat``.
 
-Exit codes: 0 success / valid plan; 1 ``validate``: the plan is invalid; 2 refused instruction,
-infeasible mission, or bad input (unreadable or invalid scenario or plan file). Errors go to stderr.
+Exit codes: 0 success / valid plan; 1 ``validate``: the plan is invalid, ``simulate``/``mission``:
+the mission failed; 2 refused instruction, infeasible mission, or bad input (unreadable or invalid
+scenario or plan file); 3 internal error. Errors go to stderr.
 """
 
 from __future__ import annotations
@@ -12,8 +13,17 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 from rich.table import Table
+
+from aquachat.cli_support import (
+    ScenarioOpt,
+    interpret_or_fail,
+    plan_or_fail,
+    read_text_or_fail,
+)
+from aquachat.cli_support import fail as _fail
+from aquachat.cli_support import load_scenario as _load_scenario
+from aquachat.cli_support import out as _out
 
 __all__ = ["app", "main"]
 
@@ -28,34 +38,6 @@ scenario_app = typer.Typer(
     no_args_is_help=True, help="Show built-in scenarios and the file schema."
 )
 app.add_typer(scenario_app, name="scenario")
-
-_out = Console(highlight=False, soft_wrap=True)
-_err = Console(stderr=True, highlight=False, soft_wrap=True)
-
-ScenarioOpt = Annotated[
-    str | None,
-    typer.Option(
-        "--scenario",
-        "-s",
-        help="Built-in scenario id (see `aquachat scenarios`) or a YAML/JSON scenario file. "
-        "Default: paper-w0.",
-    ),
-]
-
-
-def _fail(message: str, code: int = 2) -> typer.Exit:
-    _err.print(f"[bold red]error:[/] {message}", markup=True)
-    return typer.Exit(code)
-
-
-def _load_scenario(ref: str | None):  # noqa: ANN202 - returns Scenario
-    from aquachat.world import ScenarioError, resolve_scenario
-
-    try:
-        return resolve_scenario(ref)
-    except ScenarioError as err:
-        raise _fail(str(err)) from None
-
 
 def _register_subapps() -> None:
     from aquachat.bench.cli import app as bench_app
@@ -170,38 +152,25 @@ def plan_cmd(
     ] = 10.0,
 ) -> None:
     """Turn an instruction into a verified plan (offline: rule interpreter + exact planner)."""
-    from aquachat.planning.exact import InfeasibleMission, plan_exact
-    from aquachat.planning.intent import IntentError
-    from aquachat.planning.interpret import describe_intent, interpret
-    from aquachat.planning.validator import validate_plan
+    from aquachat.planning.interpret import describe_intent
 
     world = _load_scenario(scenario)
-    try:
-        intent = interpret(instruction, world)
-    except IntentError as err:
-        raise _fail(f"instruction refused: {err.reason}") from None
-    try:
-        result = plan_exact(world, intent, time_limit_s=time_limit)
-    except InfeasibleMission as err:
-        raise _fail(f"mission infeasible: {err}") from None
-    report = validate_plan(result.plan, world, intent)
+    intent = interpret_or_fail(instruction, world)
+    result, report = plan_or_fail(world, intent, time_limit)
     doc = result.plan.to_paper_json()
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
     if as_json:
         sys.stdout.write(json.dumps(doc, indent=2) + "\n")
-    else:
-        _out.print(f"[bold]{world.id}[/] v{world.version}: {describe_intent(intent, world)}")
-        _print_plan_table(result.plan, report)
-        gap = "proven optimal" if result.optimal else f"gap {100 * result.gap:.2f} %"
-        _out.print(
-            f"total travel {result.total_distance_m:.2f} m (lower bound "
-            f"{result.lower_bound_m:.2f} m, {gap}), planned in {1000 * result.wall_time_s:.1f} ms"
-        )
-    if not report.valid:  # the planner must never emit an invalid plan: say so loudly
-        _err.print(report.to_text(), markup=False)
-        raise _fail("internal error: the planner produced a plan the validator rejects", 3)
+        return
+    _out.print(f"[bold]{world.id}[/] v{world.version}: {describe_intent(intent, world)}")
+    _print_plan_table(result.plan, report)
+    gap = "proven optimal" if result.optimal else f"gap {100 * result.gap:.2f} %"
+    _out.print(
+        f"total travel {result.total_distance_m:.2f} m (lower bound "
+        f"{result.lower_bound_m:.2f} m, {gap}), planned in {1000 * result.wall_time_s:.1f} ms"
+    )
 
 
 # ---------------------------------------------------------------------------------- validate
@@ -217,21 +186,11 @@ def validate_cmd(
     as_json: Annotated[bool, typer.Option("--json", help="Findings as JSON.")] = False,
 ) -> None:
     """Validate a plan file against a scenario: exit 0 valid, 1 invalid, 2 unreadable input."""
-    from aquachat.planning.intent import IntentError
-    from aquachat.planning.interpret import interpret
     from aquachat.planning.validator import validate_plan
 
     world = _load_scenario(scenario)
-    try:
-        text = plan_file.read_text(encoding="utf-8")
-    except OSError as err:
-        raise _fail(f"cannot read plan file {plan_file}: {err.strerror or err}") from None
-    intent = None
-    if instruction is not None:
-        try:
-            intent = interpret(instruction, world)
-        except IntentError as err:
-            raise _fail(f"instruction refused: {err.reason}") from None
+    text = read_text_or_fail(plan_file, "plan file")
+    intent = None if instruction is None else interpret_or_fail(instruction, world)
     report = validate_plan(text, world, intent)
     if as_json:
         sys.stdout.write(report.to_json() + "\n")

@@ -18,18 +18,20 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from rich.console import Console
 from rich.table import Table
 
+from aquachat.cli_support import (
+    ScenarioOpt,
+    interpret_or_fail,
+    plan_or_fail,
+    read_text_or_fail,
+)
+from aquachat.cli_support import err as _err
+from aquachat.cli_support import fail as _fail
+from aquachat.cli_support import load_scenario as _load_world
+from aquachat.cli_support import out as _out
+
 __all__ = ["default_run_dir", "mission_cmd", "simulate_cmd"]
-
-_out = Console(highlight=False, soft_wrap=True)
-_err = Console(stderr=True, highlight=False, soft_wrap=True)
-
-ScenarioOpt = Annotated[
-    str | None,
-    typer.Option("--scenario", "-s", help="Built-in scenario id or a YAML/JSON scenario file."),
-]
 FaultOpt = Annotated[
     list[str] | None,
     typer.Option(
@@ -59,11 +61,6 @@ FiguresOpt = Annotated[
 ]
 
 
-def _fail(message: str, code: int = 2) -> typer.Exit:
-    _err.print(f"[bold red]error:[/] {message}", markup=True)
-    return typer.Exit(code)
-
-
 def default_run_dir(scenario_id: str, root: Path = Path("runs")) -> Path:
     """``runs/<UTC YYYYmmdd-HHMMSS>-<scenario id>`` (a suffix ``-2``, ``-3`` ... if taken)."""
     stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
@@ -73,15 +70,6 @@ def default_run_dir(scenario_id: str, root: Path = Path("runs")) -> Path:
         d = Path(f"{base}-{k}")
         k += 1
     return d
-
-
-def _load_world(ref: str | None) -> Any:
-    from aquachat.world import ScenarioError, resolve_scenario
-
-    try:
-        return resolve_scenario(ref)
-    except ScenarioError as err:
-        raise _fail(str(err)) from None
 
 
 def _faults(texts: list[str] | None, world: Any) -> tuple[Any, ...]:
@@ -94,22 +82,16 @@ def _faults(texts: list[str] | None, world: Any) -> tuple[Any, ...]:
 
 
 def _write_outputs(run_dir: Path) -> list[str]:
-    """Figures and report, when those modules exist; returns notes for the user."""
+    """Figures and report into the run folder; returns notes for the user."""
+    from aquachat.viz.mission import write_mission_figures
+    from aquachat.viz.report import write_report
+
     notes: list[str] = []
-    for module, func, what in (
-        ("aquachat.viz.mission", "write_mission_figures", "figures"),
-        ("aquachat.viz.report", "write_report", "report"),
-    ):
+    for what, write in (("figures", write_mission_figures), ("report", write_report)):
         try:
-            mod = __import__(module, fromlist=[func])
-            fn = getattr(mod, func)
-        except (ImportError, AttributeError):
-            notes.append(f"{what} skipped: {module}.{func} is not available")
-            continue
-        try:
-            fn(run_dir)
-        except Exception as err:  # a figure must not hide the mission's result
-            notes.append(f"{what} failed: {type(err).__name__}: {err}")
+            write(run_dir)
+        except Exception as e:  # a figure must not hide the mission's result
+            notes.append(f"{what} failed: {type(e).__name__}: {e}")
     return notes
 
 
@@ -199,22 +181,12 @@ def simulate_cmd(
 ) -> None:
     """Simulate a validated plan: every ROV at once, faults, replanning; write a run folder."""
     from aquachat.planning.grammar import read_plan
-    from aquachat.planning.intent import IntentError
-    from aquachat.planning.interpret import interpret
     from aquachat.planning.validator import validate_plan
 
     world = _load_world(scenario)
     faults = _faults(fault, world)
-    try:
-        text = plan_file.read_text(encoding="utf-8")
-    except OSError as err:
-        raise _fail(f"cannot read plan file {plan_file}: {err.strerror or err}") from None
-    intent = None
-    if instruction is not None:
-        try:
-            intent = interpret(instruction, world)
-        except IntentError as err:
-            raise _fail(f"instruction refused: {err.reason}") from None
+    text = read_text_or_fail(plan_file, "plan file")
+    intent = None if instruction is None else interpret_or_fail(instruction, world)
     report = validate_plan(text, world, intent)
     if not report.valid:
         _err.print(report.to_text(), markup=False)
@@ -241,27 +213,14 @@ def mission_cmd(
 ) -> None:
     """Instruction to inspected nets: interpret, plan (exact, offline), validate, simulate,
     write the run folder, figures and report."""
-    from aquachat.planning.exact import InfeasibleMission, plan_exact
-    from aquachat.planning.intent import IntentError
-    from aquachat.planning.interpret import describe_intent, interpret
-    from aquachat.planning.validator import validate_plan
+    from aquachat.planning.interpret import describe_intent
 
     world = _load_world(scenario)
     faults = _faults(fault, world)
     if instruction is None:
         instruction = world.instruction or "Inspect all fish nets."
-    try:
-        intent = interpret(instruction, world)
-    except IntentError as err:
-        raise _fail(f"instruction refused: {err.reason}") from None
-    try:
-        planned = plan_exact(world, intent, time_limit_s=time_limit)
-    except InfeasibleMission as err:
-        raise _fail(f"mission infeasible: {err}") from None
-    report = validate_plan(planned.plan, world, intent)
-    if not report.valid:
-        _err.print(report.to_text(), markup=False)
-        raise _fail("internal error: the planner produced a plan the validator rejects")
+    intent = interpret_or_fail(instruction, world)
+    planned, _ = plan_or_fail(world, intent, time_limit)
     _out.print(f"[bold]{world.id}[/]: {describe_intent(intent, world)}", markup=True)
     _out.print(json.dumps(planned.plan.to_paper_json(), indent=2), markup=False)
     _execute(world, planned.plan, intent, faults, seed, out, quick, figures)
