@@ -314,3 +314,23 @@ def test_killed_run_leaves_a_readable_record(tmp_path) -> None:  # noqa: ANN001
         assert ts["t"].size >= 20
         assert np.all(np.diff(ts["t"]) > 0)
         assert ts["t"][0] == 0.0
+
+
+def test_final_plan_battery_models_side_by_side(final_run: MissionResult) -> None:
+    import json
+
+    from aquachat.mission.executor import battery_comparisons, mission_summary
+
+    comps = battery_comparisons(final_run)
+    rov1 = comps["ROV1"]
+    executed = final_run.rovs["ROV1"].executed
+    assert len(rov1.checkpoints) == len(executed) == 7  # 3 x (move, inspect) + dock
+    # plan model: 25 points per inspection from 100 %; physics: a few Wh per helix
+    assert [c.plan_pct for c in rov1.checkpoints if c.kind == "inspect_net"] == [75, 50, 25]
+    assert rov1.checkpoints[-1].physical_pct > rov1.checkpoints[-1].plan_pct + 50
+    assert rov1.checkpoints[-1].physical_pct == pytest.approx(
+        final_run.rovs["ROV1"].battery_end_pct, abs=0.5)
+    doc = mission_summary(final_run)
+    json.dumps(doc)  # JSON-ready
+    assert doc["battery_comparison"]["ROV2"]["rov_id"] == "ROV2"
+    assert doc["validation"]["valid"] is True and "ROV2 plan is VALID." in doc["validation"]["text"]

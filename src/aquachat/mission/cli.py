@@ -84,10 +84,11 @@ def _faults(texts: list[str] | None, world: Any) -> tuple[Any, ...]:
 def _write_outputs(run_dir: Path) -> list[str]:
     """Figures and report into the run folder; returns notes for the user."""
     from aquachat.viz.mission import write_mission_figures
-    from aquachat.viz.report import write_report
+    from aquachat.viz.report import write_report, write_report_markdown
 
     notes: list[str] = []
-    for what, write in (("figures", write_mission_figures), ("report", write_report)):
+    for what, write in (("figures", write_mission_figures), ("report", write_report),
+                        ("markdown report", write_report_markdown)):
         try:
             write(run_dir)
         except Exception as e:  # a figure must not hide the mission's result

@@ -90,6 +90,7 @@ from aquachat.guidance.helix import HelixTrajectory
 from aquachat.guidance.rrt import Path, PlanningError, RRTStarParams, plan_path
 from aquachat.guidance.timing import TrapezoidalPolylineTrajectory
 from aquachat.guidance.trajectory import HoldTrajectory, SequenceTrajectory, Trajectory
+from aquachat.mission.battery import BatteryComparison, compare_battery
 from aquachat.mission.faults import FaultSpec, check_faults, scenario_faults
 from aquachat.mission.replan import (
     ExactReplanner,
@@ -101,6 +102,8 @@ from aquachat.mission.replan import (
 from aquachat.planning.controllability import is_capable
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.plan import Action, InspectNet, MoveTo, Plan, RovPlan
+from aquachat.planning.rollout import rollout
+from aquachat.planning.validator import validate_plan
 from aquachat.vehicle.frames import ned_to_scenario_position, ned_to_scenario_yaw
 from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.physics import Physics, SimulationDivergedError
@@ -121,6 +124,7 @@ __all__ = [
     "PATH_MARGIN_M",
     "PHASES",
     "RovTrace",
+    "battery_comparisons",
     "mission_summary",
     "record_columns",
     "run_mission",
@@ -1387,7 +1391,6 @@ def run_mission(
     MissionError
         A path end point is outside the workspace or inside a cage.
     """
-    from aquachat.planning.validator import validate_plan
 
     if not isinstance(rng, np.random.Generator):
         raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
@@ -1444,6 +1447,22 @@ def _metrics(result: MissionResult) -> Any:
     return MissionMetrics(tuple(per_rov), coverage=coverage)
 
 
+def battery_comparisons(result: MissionResult) -> dict[str, BatteryComparison]:
+    """Plan-level battery (RULES.md: 25 % per inspection) beside the physical state of charge, at
+    the end of every action each ROV completed (RULES.md section 3.5 rollout of those actions from
+    the plan's start level; an inspection aborted by a fault is left out, the plan model having
+    no partial inspection). ROV id -> :class:`~aquachat.mission.battery.BatteryComparison`."""
+    intent = result.intent or MissionIntent.inspect_all(result.scenario)
+    out: dict[str, BatteryComparison] = {}
+    for rov_id, o in result.rovs.items():
+        ends = [(float(e.t), int(e.data["index"])) for e in result.events_of("action_end", rov_id)]
+        done = [o.executed[k] for _, k in ends if 0 <= k < len(o.executed)]
+        ro = rollout(result.scenario, rov_id, done, intent.start_battery(result.scenario, rov_id))
+        out[rov_id] = compare_battery(ro, o.trace.sim.t, o.trace.battery_pct,
+                                      [t for t, _ in ends])
+    return out
+
+
 def mission_summary(result: MissionResult) -> dict[str, Any]:
     """The run record's ``summary.json`` content: the metrics' dict plus the executor's view
     (success, failure, replans, per-ROV docking and energy)."""
@@ -1471,4 +1490,12 @@ def mission_summary(result: MissionResult) -> dict[str, Any]:
         merged[rov_id] = m
     doc["rovs"] = merged
     doc["final_plan"] = result.final_plan.to_paper_json()
+    if result.intent is not None:
+        doc["instruction"] = result.intent.text
+    report = validate_plan(result.plan, result.scenario, result.intent)
+    doc["validation"] = {**report.to_dict(), "text": report.to_text()}
+    comparisons = battery_comparisons(result)
+    doc["battery_comparison"] = {r: c.to_dict() for r, c in comparisons.items()}
+    for rov_id, c in comparisons.items():
+        doc["rovs"][rov_id]["battery_comparison"] = c.to_dict()
     return doc
