@@ -8,31 +8,14 @@ from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
+from worlds import tiny_world  # tests/mission is on sys.path
 
 from aquachat.cli import app
 from aquachat.mission.records import read_run
 from aquachat.planning.plan import InspectNet, MoveTo, Plan, RovPlan
-from aquachat.world import Scenario, dump_scenario
+from aquachat.world import dump_scenario
 
 runner = CliRunner()
-
-
-def tiny_world() -> Scenario:
-    return Scenario.model_validate({
-        "id": "tiny-cli",
-        "cages": [
-            {"id": "cage_1", "x": 0.0, "y": 0.0, "net_bottom": -2.5},
-            {"id": "cage_2", "x": 12.0, "y": 0.0, "net_bottom": -2.5},
-        ],
-        "docking_stations": [
-            {"id": "docking_station_1", "x": 6.0, "y": 7.0},
-            {"id": "docking_station_2", "x": 6.0, "y": -7.0},
-        ],
-        "rovs": [
-            {"id": "ROV1", "position": [-6.0, 0.0, -1.0], "battery": 100},
-            {"id": "ROV2", "position": [18.0, 0.0, -1.0], "battery": 100},
-        ],
-    })
 
 
 def tiny_plan() -> Plan:

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from worlds import tiny_world  # tests/mission is on sys.path
 
 from aquachat.bench.cases import paper_final_plan
 from aquachat.guidance.geometry import (
@@ -27,25 +28,6 @@ from aquachat.planning.validator import validate_plan
 from aquachat.world import Scenario
 
 # ------------------------------------------------------------------------------------ helpers
-
-
-def tiny_world() -> Scenario:
-    """Two small cages (net 0 .. -2.5 m), two stations, two healthy ROVs."""
-    return Scenario.model_validate({
-        "id": "tiny-two-cages",
-        "cages": [
-            {"id": "cage_1", "x": 0.0, "y": 0.0, "net_bottom": -2.5},
-            {"id": "cage_2", "x": 12.0, "y": 0.0, "net_bottom": -2.5},
-        ],
-        "docking_stations": [
-            {"id": "docking_station_1", "x": 6.0, "y": 7.0},
-            {"id": "docking_station_2", "x": 6.0, "y": -7.0},
-        ],
-        "rovs": [
-            {"id": "ROV1", "position": [-6.0, 0.0, -1.0], "battery": 100},
-            {"id": "ROV2", "position": [18.0, 0.0, -1.0], "battery": 100},
-        ],
-    })
 
 
 def visit_plan(world: Scenario, routes: dict[str, tuple[list[str], str]]) -> Plan:
