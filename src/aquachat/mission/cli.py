@@ -101,7 +101,7 @@ def _print_summary(result: Any, run_dir: Path, notes: list[str]) -> None:
                   + ("[green]succeeded[/]" if result.success else "[red]failed[/]"))
     for col in ("ROV", "cages inspected", "final station", "docked", "energy (Wh)",
                 "battery end (%)", "min clearance (m)"):
-        table.add_column(col)
+        table.add_column(col, overflow="fold")
     for rov, o in result.rovs.items():
         table.add_row(rov, ", ".join(o.cages_inspected) or "-", o.final_station or "-",
                       "yes" if o.docked else "no", f"{o.energy_wh:.1f}",
