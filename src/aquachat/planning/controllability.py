@@ -45,6 +45,7 @@ from aquachat.vehicle.thruster_config import (
     DOF_NAMES,
     T200_MAX_FORWARD_N,
     T200_MAX_REVERSE_N,
+    check_health,
     thrust_bounds,
 )
 
@@ -77,18 +78,7 @@ def _check_inputs(
         raise ValueError(f"K must be a 6 x m matrix (rows X, Y, Z, K, M, N), got shape {A.shape}")
     if not np.all(np.isfinite(A)):
         raise ValueError("K must be finite, got a non-finite entry")
-    d = np.asarray(health, dtype=np.float64)
-    if d.shape != (A.shape[1],):
-        raise ValueError(
-            f"health must have one factor per thruster, shape ({A.shape[1]},), got {d.shape}"
-        )
-    if not np.all(np.isfinite(d)):
-        raise ValueError(f"health must be finite, got {d.tolist()}")
-    bad = np.flatnonzero((d < 0.0) | (d > 1.0))
-    if bad.size:
-        i = int(bad[0])
-        raise ValueError(f"health[{i}] = {float(d[i])!r} is outside the limit [0, 1]")
-    return A, d
+    return A, check_health(health, A.shape[1])
 
 
 def _svd_rank(A: NDArray[np.float64]) -> tuple[int, NDArray[np.float64]]:

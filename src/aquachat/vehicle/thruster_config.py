@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "check_health",
     "BLUEROV2_K",
     "DOF_NAMES",
     "N_THRUSTERS",
@@ -67,6 +68,29 @@ BLUEROV2_K: NDArray[np.float64] = _readonly(
 )
 
 
+def check_health(health: ArrayLike, n: int | None = None) -> NDArray[np.float64]:
+    """Health factors as a float array, validated: 1-D, non-empty (``n`` entries when given),
+    finite, each in ``[0, 1]``.
+
+    Raises
+    ------
+    ValueError
+        Naming the entry, its value and the limit.
+    """
+    d = np.asarray(health, dtype=np.float64)
+    if d.ndim != 1 or d.size == 0:
+        raise ValueError(f"health must be a non-empty 1-D array, got shape {d.shape}")
+    if n is not None and d.shape != (n,):
+        raise ValueError(f"health must have one factor per thruster, shape ({n},), got {d.shape}")
+    if not np.all(np.isfinite(d)):
+        raise ValueError(f"health must be finite, got {d.tolist()}")
+    bad = np.flatnonzero((d < 0.0) | (d > 1.0))
+    if bad.size:
+        i = int(bad[0])
+        raise ValueError(f"health[{i}] = {float(d[i])!r} is outside the limit [0, 1]")
+    return d
+
+
 def thrust_bounds(
     health: ArrayLike,
     max_forward_n: float = T200_MAX_FORWARD_N,
@@ -95,15 +119,7 @@ def thrust_bounds(
         If ``health`` is not a non-empty 1-D finite array with values in ``[0, 1]``, or a limit is
         not finite and positive.
     """
-    d = np.asarray(health, dtype=np.float64)
-    if d.ndim != 1 or d.size == 0:
-        raise ValueError(f"health must be a non-empty 1-D array, got shape {d.shape}")
-    if not np.all(np.isfinite(d)):
-        raise ValueError(f"health must be finite, got {d.tolist()}")
-    bad = np.flatnonzero((d < 0.0) | (d > 1.0))
-    if bad.size:
-        i = int(bad[0])
-        raise ValueError(f"health[{i}] = {float(d[i])!r} is outside the limit [0, 1]")
+    d = check_health(health)
     for name, v in (("max_forward_n", max_forward_n), ("max_reverse_n", max_reverse_n)):
         if not (np.isfinite(v) and v > 0.0):
             raise ValueError(f"{name} = {v!r} must be finite and > 0")
