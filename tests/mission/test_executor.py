@@ -316,3 +316,26 @@ def test_final_plan_battery_models_side_by_side(final_run: MissionResult) -> Non
     json.dumps(doc)  # JSON-ready
     assert doc["battery_comparison"]["ROV2"]["rov_id"] == "ROV2"
     assert doc["validation"]["valid"] is True and "ROV2 plan is VALID." in doc["validation"]["text"]
+
+
+def test_degraded_thruster_is_detected_and_compensated() -> None:
+    """A fouled propeller (delivers 30 % of its command from 20 s) is found from telemetry, its
+    effectiveness estimated, and the ESC commanded u / d_est so the vehicle keeps tracking."""
+    from aquachat.mission.faults import parse_fault
+
+    world = tiny_world()
+    res = run_mission(world, tiny_plan(world), faults=[parse_fault("ROV1:T3@20s:0.3")],
+                      rng=np.random.default_rng(3), config=MissionConfig.quick())
+    assert res.success, res.failure
+    (det,) = res.events_of("fault_detected", "ROV1")
+    assert det.data["thruster"] == 3 and det.data["detection"] == "degraded"
+    assert 20.0 < det.t < 22.0
+    trace = res.rovs["ROV1"].trace
+    sim = trace.sim
+    assert 0.25 < trace.health_estimate[-1, 2] < 0.45  # refined towards the true 0.3
+    late = (sim.t > det.t + 2.0) & (np.abs(sim.thrust_cmd[:, 2]) > 1.0)
+    assert late.sum() > 100
+    # the plant delivers 30 % of the ESC command; the ESC is driven harder than the thrust needed
+    assert np.median(sim.thrust[late, 2] / sim.thrust_cmd[late, 2]) == pytest.approx(0.3, abs=0.01)
+    assert np.abs(sim.errors[sim.t > det.t + 2.0, :3]).mean() < 0.05
+    assert not res.events_of("fault_detected", "ROV2")

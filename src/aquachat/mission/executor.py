@@ -36,15 +36,17 @@ Actions (documented choices)
 
 Faults, detection, battery
 --------------------------
-Injected faults (:class:`~aquachat.mission.faults.FaultSpec`) change the *plant* at their onset
-(:meth:`Physics.set_health`). The allocator never sees that truth: it uses the health estimate of a
-:class:`~aquachat.mission.detection.FaultDetector` fed each control step with telemetry from the
-actual thrust (:class:`~aquachat.mission.detection.TelemetryModel`), combined with the faults the
-scenario declares (known to the operator from the start). ``MissionConfig.detection="known"`` is an
-ablation for testing the replanning logic alone: the operator learns each injected fault
-``known_fault_delay_s`` after its onset, without a detector. The battery
-(:class:`~aquachat.mission.battery.BatteryModel`) integrates thruster power (T200 fit) plus the
-hotel load each control step.
+Injected faults (:class:`~aquachat.mission.faults.FaultSpec`) change the *plant* at their onset: a
+failed thruster is cut (:meth:`Physics.set_health`), a degraded one (health 0 < d < 1) delivers d
+times its ESC command. The allocator never sees that truth: it allocates delivered thrust within
+``d_est`` times the T200 range and the ESC is commanded ``u / d_est``, with ``d_est`` the health
+estimate of a :class:`~aquachat.mission.detection.FaultDetector` fed each control step with
+telemetry from the actual thrust (:class:`~aquachat.mission.detection.TelemetryModel`), combined
+with the faults the scenario declares (known to the operator from the start).
+``MissionConfig.detection="known"`` is an ablation for testing the replanning logic alone: the
+operator learns each injected fault ``known_fault_delay_s`` after its onset, without a detector.
+The battery (:class:`~aquachat.mission.battery.BatteryModel`) integrates thruster power (T200
+fit) plus the hotel load each control step.
 
 Replanning (:mod:`aquachat.mission.replan`)
 -------------------------------------------
@@ -122,6 +124,7 @@ __all__ = [
     "ReplanRecord",
     "RovOutcome",
     "PATH_MARGIN_M",
+    "REFINE_STEP",
     "PHASES",
     "RovTrace",
     "battery_comparisons",
@@ -131,6 +134,9 @@ __all__ = [
 ]
 
 ProgressCallback = Callable[[float, float], None]
+
+REFINE_STEP: float = 0.02
+"""Smallest change of a degraded thruster's estimated effectiveness the allocator adopts."""
 
 PATH_MARGIN_M: float = 0.35
 """Inflation of the cages for the ``move_to`` paths, m: the body radius (0.23 m, half the
@@ -697,6 +703,15 @@ class _Executor:
         self.injected = list(check_faults(faults, scenario))
         self.true_health = self.known_health.copy()
         self.est_health = self.known_health.copy()
+        # Effectiveness model of a degraded thruster (0 < d < 1): it delivers d times the lagged
+        # ESC command (a fouled or damaged propeller), so its range is d times the T200 range as in
+        # the paper's u_min d <= u <= u_max d. The plant applies d to the ESC command; the
+        # allocator works in delivered thrust with the *estimated* d and the ESC is commanded
+        # u / d_est. A failed thruster (d = 0) is cut in the plant (Physics.set_health).
+        self.efficiency = np.ones((n, N_THRUSTERS))
+        self.cmd_scale = np.ones((n, N_THRUSTERS))
+        self.degraded_true = False
+        self.degraded_est = False
         for i, rv in enumerate(scenario.rovs):
             pos = np.array(rv.position, dtype=float)
             acts = plan[rv.id].actions if rv.id in plan.rovs else ()
@@ -707,10 +722,10 @@ class _Executor:
                     yaw0 = math.atan2(d[1], d[0])
             spec = VehicleSpec(HoldTrajectory(tuple(pos), yaw0), K=rv.K)
             task = TrackingTask(spec, params, thr, cfg.dt)
-            task.set_health_estimate(self.known_health[i])
             self.tasks.append(task)
             self.phys.set_pose(i, pos, yaw0)
-            self.phys.set_health(i, self.true_health[i])
+            self._apply_true_health(i)
+            self._set_estimate(i, self.known_health[i])
             r = _Rov(i, rv.id, acts)
             r.end_pos = pos.copy()
             r.end_yaw = yaw0
@@ -944,17 +959,41 @@ class _Executor:
     def inject(self, f: FaultSpec, t: float) -> None:
         i = self.sc.rov_ids.index(f.rov)
         self.true_health[i, f.index] = f.health
-        self.phys.set_health(i, self.true_health[i])
+        self._apply_true_health(i)
         self.event(t, f.rov, "fault_injected", thruster=f.thruster, health=f.health)
         if self.cfg.detection == "known":
             self.pending_known.append((t + self.cfg.known_fault_delay_s, f))
+
+    def _apply_true_health(self, i: int) -> None:
+        """Plant side: failed thrusters cut, degraded ones deliver d times their command."""
+        d = self.true_health[i]
+        self.phys.set_health(i, np.where(d > 0.0, 1.0, 0.0))
+        self.efficiency[i] = np.where(d > 0.0, d, 1.0)
+        self.degraded_true = bool(np.any(self.efficiency != 1.0))
+
+    def _set_estimate(self, i: int, est: NDArray[np.float64]) -> None:
+        """Controller side: allocate delivered thrust within est * limits, command u / est."""
+        self.est_health[i] = est
+        self.tasks[i].set_health_estimate(est)
+        self.cmd_scale[i] = np.where((est > 0.0) & (est < 1.0), 1.0 / np.maximum(est, 1e-12),
+                                     1.0)
+        self.degraded_est = bool(np.any(self.cmd_scale != 1.0))
+
+    def _refine_estimate(self, i: int, health: NDArray[np.float64]) -> None:
+        """Adopt the detector's refined effectiveness of thrusters already declared degraded
+        (changes above :data:`REFINE_STEP` only; no replan: capability does not change)."""
+        est = self.est_health[i]
+        mask = (est > 0.0) & (est < 1.0) & (health > 0.0) & (np.abs(health - est) > REFINE_STEP)
+        if np.any(mask):
+            new = est.copy()
+            new[mask] = np.minimum(health[mask], self.known_health[i][mask])
+            self._set_estimate(i, new)
 
     def on_detection(self, i: int, t: float, thruster: int, health: float, kind: str) -> None:
         r = self.rovs[i]
         est = self.est_health[i].copy()
         est[thruster - 1] = min(health, self.known_health[i, thruster - 1])
-        self.est_health[i] = est
-        self.tasks[i].set_health_estimate(est)
+        self._set_estimate(i, est)
         self.event(t, r.id, "fault_detected", thruster=thruster, health_estimate=health,
                    detection=kind)
         if r.mode == _DONE and r.docked:
@@ -1117,6 +1156,8 @@ class _Executor:
                                 continue
                             if d.health_estimate < self.est_health[i, d.index] - 1e-9:
                                 self.on_detection(i, t, d.thruster, d.health_estimate, d.kind)
+                        if self.degraded_est:
+                            self._refine_estimate(i, detectors[i].health)
                 elif self.pending_known:
                     due = [p for p in self.pending_known if p[0] <= t + 1e-9]
                     if due:
@@ -1158,6 +1199,8 @@ class _Executor:
                     ach[i] = 0.0
                     continue
                 tasks[i].command_into(phys.eta[i], phys.nu[i], t, cmd[i], dem[i], ach[i])
+                if self.degraded_est:
+                    cmd[i] *= self.cmd_scale[i]  # ESC command for the estimated effectiveness
             if k % rec_every == 0 or ended:
                 if since_power:
                     for r in rovs:
@@ -1201,6 +1244,8 @@ class _Executor:
                     tau_d[i, :3] = rot.T @ fv
             if detect:
                 prev_cmd[:] = cmd
+            if self.degraded_true:
+                cmd *= self.efficiency  # what degraded propellers deliver of their command
             try:
                 phys.step(cmd, tau_d)
             except SimulationDivergedError as err:

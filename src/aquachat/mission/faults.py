@@ -9,8 +9,10 @@ Grammar of one fault (CLI ``--fault``, case-insensitive, no spaces)::
     health  := decimal in [0, 1] | "fail" | "degrade"
 
 ``ROV2:T2@120s`` fails thruster 2 of ROV2 at t = 120 s (health 0); ``ROV1:T4@300s:0.5`` degrades
-thruster 4 of ROV1 to half its thrust range; ``degrade`` means health :data:`DEGRADE_HEALTH` (0.5),
-``fail`` health 0. The string is matched by one regular expression; nothing is evaluated.
+thruster 4 of ROV1 to half its effectiveness (it delivers half of what it is commanded, so half its
+thrust range, the paper's ``u_min d <= u <= u_max d``); ``degrade`` means health
+:data:`DEGRADE_HEALTH` (0.5), ``fail`` health 0. The string is matched by one regular expression;
+nothing is evaluated.
 
 Faults declared by the scenario (an ROV's ``faulty_thrusters`` and ``health``) are present from
 t = 0 and *known to the operator*: the executor tells the fault detector about them at start
