@@ -78,3 +78,40 @@ def test_column_checks_can_fail():
         "ROV2": RovPlan(()),
     })
     assert not check_case(s4, bad).ok
+
+
+def test_run_planning_cases_counts_failures_and_refusals():
+    from aquachat.bench.cases import run_planning_cases
+    from aquachat.planning.intent import IntentError
+
+    runs = run_planning_cases()
+    assert [r.case_id for r in runs] == list(PLANNING_CASES)
+    assert all(r.psr == 100.0 and not r.problems for r in runs)
+
+    def refuses(world, instruction):  # noqa: ANN001, ANN202 - a planner that always refuses
+        raise IntentError("no")
+
+    (bad,) = run_planning_cases(refuses, ["s4"], runs=3)
+    assert bad.successes == 0 and bad.psr == 0.0 and "IntentError" in bad.problems[0]
+    (paper,) = run_planning_cases(lambda w, i: paper_example_plan_text(), ["prompt-1"], runs=2)
+    assert paper.successes == 0 and any("Battery" in p for p in paper.problems)
+    with pytest.raises(ValueError, match="runs"):
+        run_planning_cases(runs=0)
+
+
+def test_bench_cases_cli():
+    import json
+
+    from typer.testing import CliRunner
+
+    from aquachat.cli import app
+
+    runner = CliRunner()
+    res = runner.invoke(app, ["bench", "cases", "--json"])
+    assert res.exit_code == 0, res.stdout
+    rows = json.loads(res.stdout)
+    assert [r["case"] for r in rows] == list(PLANNING_CASES)
+    assert all(r["psr_pct"] == 100.0 for r in rows)
+    table = runner.invoke(app, ["bench", "cases", "s1", "prompt-3"])
+    assert table.exit_code == 0 and "prompt-3" in table.stdout
+    assert runner.invoke(app, ["bench", "cases", "s9"]).exit_code == 2

@@ -8,7 +8,8 @@ planner's plan: valid under the validator with the case's intent *and* meeting t
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from importlib import resources
 
@@ -25,6 +26,10 @@ __all__ = [
     "intermediate_dockings",
     "paper_example_plan_text",
     "paper_final_plan",
+    "CaseRun",
+    "InstructionPlanner",
+    "offline_planner",
+    "run_planning_cases",
 ]
 
 CAGES = ("cage_1", "cage_2", "cage_3", "cage_4", "cage_5")
@@ -320,3 +325,92 @@ def check_case(case: PlanningCase, plan: Plan | dict | str) -> CaseVerdict:
         problems += extra
         meets = not extra
     return CaseVerdict(case.id, report.valid, meets, tuple(problems))
+
+
+#: A planner as the paper evaluates them: (world, instruction verbatim) -> plan document. The
+#: language-model approaches (CLP, HAP, MAS) plug in here; :func:`offline_planner` is ours.
+InstructionPlanner = Callable[[Scenario, str], "Plan | dict | str"]
+
+
+def offline_planner(world: Scenario, instruction: str) -> Plan:
+    """The offline default: rule-based interpreter, then the exact planner.
+
+    Raises
+    ------
+    IntentError, InfeasibleMission
+        When the instruction is refused or the mission is infeasible.
+    """
+    from aquachat.planning.exact import plan_exact
+    from aquachat.planning.interpret import interpret
+
+    return plan_exact(world, interpret(instruction, world)).plan
+
+
+@dataclass(frozen=True)
+class CaseRun:
+    """Outcome of running one case ``runs`` times.
+
+    Attributes
+    ----------
+    case_id : str
+    runs : int
+    successes : int
+        Runs whose plan was valid and met the case's column (the paper's PSR numerator).
+    mean_time_s : float
+        Mean planning time per run (wall clock), s.
+    problems : tuple of str
+        The first failing run's problems (empty when every run succeeded).
+    """
+
+    case_id: str
+    runs: int
+    successes: int
+    mean_time_s: float
+    problems: tuple[str, ...]
+
+    @property
+    def psr(self) -> float:
+        """Planning success rate in percent."""
+        return 100.0 * self.successes / self.runs
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready."""
+        return {"case": self.case_id, "runs": self.runs, "successes": self.successes,
+                "psr_pct": self.psr, "mean_time_s": self.mean_time_s,
+                "problems": list(self.problems)}
+
+
+def run_planning_cases(
+    planner: InstructionPlanner = offline_planner,
+    case_ids: Sequence[str] | None = None,
+    runs: int = 1,
+) -> list[CaseRun]:
+    """Run a planner on the CASES.md planning cases, judging each plan with :func:`check_case`.
+
+    A run whose planner raises (a refusal, an infeasible mission, a malformed answer) counts as a
+    failure with the error as its problem. ``runs`` > 1 is for planners that are not
+    deterministic (language models); the paper uses 20.
+    """
+    if runs < 1:
+        raise ValueError(f"runs = {runs!r} must be >= 1")
+    out = []
+    for cid in case_ids if case_ids is not None else tuple(PLANNING_CASES):
+        case = get_case(cid)
+        world = case.scenario()
+        ok, total, first_problems = 0, 0.0, ()
+        for _ in range(runs):
+            t0 = time.perf_counter()
+            try:
+                plan = planner(world, case.instruction)
+            except ValueError as e:  # IntentError, InfeasibleMission, PlanSyntaxError ...
+                total += time.perf_counter() - t0
+                first_problems = first_problems or (f"{type(e).__name__}: {e}",)
+                continue
+            total += time.perf_counter() - t0
+            verdict = check_case(case, plan)
+            if verdict.ok:
+                ok += 1
+            elif not first_problems:
+                first_problems = verdict.problems
+        out.append(CaseRun(cid, runs, ok, total / runs, tuple(first_problems)))
+    return out

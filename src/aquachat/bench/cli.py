@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-__all__ = ["app", "control"]
+__all__ = ["app", "cases", "control"]
 
 app = typer.Typer(no_args_is_help=True)
 
@@ -111,3 +111,47 @@ def control(
     )
     for f in figures:
         console.print(f"figure: {f}")
+
+
+@app.command("cases")
+def cases(
+    case_ids: Annotated[
+        list[str] | None,
+        typer.Argument(help="Case ids (prompt-1 ... prompt-5, s1 ... s4); default all."),
+    ] = None,
+    json_out: Annotated[bool, typer.Option("--json", help="Print the table as JSON.")] = False,
+) -> None:
+    """The paper's planning cases (Tables "llm-prompts" and "scenarios") with the offline planner
+    (rule interpreter + exact planner), beside the paper's GPT-4o figures."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from aquachat.bench.cases import PLANNING_CASES, run_planning_cases
+
+    ids = list(case_ids) if case_ids else list(PLANNING_CASES)
+    unknown = [c for c in ids if c not in PLANNING_CASES]
+    if unknown:
+        raise typer.BadParameter(
+            f"unknown case id(s) {', '.join(unknown)}; known: {', '.join(PLANNING_CASES)}"
+        )
+    runs = run_planning_cases(case_ids=ids)
+    if json_out:
+        rows = [{**r.to_dict(), "paper": PLANNING_CASES[r.case_id].paper} for r in runs]
+        typer.echo(json.dumps(rows, indent=2))
+        raise typer.Exit(0 if all(r.successes == r.runs for r in runs) else 1)
+    table = Table(title="CASES.md planning cases: offline planner (paper, GPT-4o)")
+    for col in ("case", "instruction", "valid & correct", "time (ms)", "paper"):
+        table.add_column(col, overflow="fold")
+    for r in runs:
+        case = PLANNING_CASES[r.case_id]
+        paper = case.paper
+        if "CLP_PSR" in paper:
+            psr = " / ".join(f"{k} {paper[k + '_PSR']}" for k in ("CLP", "HAP", "MAS"))
+            secs = " / ".join(f"{k} {paper[k + '_s']}" for k in ("CLP", "HAP", "MAS"))
+            ref = f"PSR {psr} %; time {secs} s"
+        else:
+            ref = "valid: " + ", ".join(k for k in ("CLP", "HAP", "MAS") if paper.get(k)) or "-"
+        verdict = f"{r.psr:.0f} %" + ("" if not r.problems else f" ({r.problems[0]})")
+        table.add_row(r.case_id, case.instruction, verdict, f"{1000 * r.mean_time_s:.1f}", ref)
+    Console(highlight=False, soft_wrap=True).print(table)
+    raise typer.Exit(0 if all(r.successes == r.runs for r in runs) else 1)
