@@ -7,7 +7,7 @@ import re
 from pathlib import Path
 
 import pytest
-from test_mission_figures import PNG_MAGIC, make_run  # tests/viz is on sys.path
+from synthetic_runs import PNG_MAGIC, make_run  # tests/viz is on sys.path
 
 from aquachat.viz.report import gather_report, report_html, write_report, write_report_markdown
 
