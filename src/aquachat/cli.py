@@ -19,6 +19,7 @@ from aquachat.cli_support import (
     ScenarioOpt,
     interpret_or_fail,
     plan_or_fail,
+    print_plan,
     read_text_or_fail,
 )
 from aquachat.cli_support import fail as _fail
@@ -111,29 +112,6 @@ def scenario_capability(
 
 
 # ---------------------------------------------------------------------------------- plan
-def _print_plan_table(plan, report) -> None:  # noqa: ANN001
-    from aquachat.planning.plan import InspectNet, MoveTo
-
-    for rov, rp in plan.items():
-        table = Table(title=f"{rov}  battery {rp.battery_status}  ({rp.thruster_status})")
-        table.add_column("#", justify="right")
-        table.add_column("action")
-        table.add_column("target")
-        table.add_column("details")
-        for i, a in enumerate(rp.actions):
-            if isinstance(a, MoveTo):
-                details = f"x={a.x:.2f} y={a.y:.2f} z={a.z:.2f}"
-            elif isinstance(a, InspectNet):
-                details = f"{a.direction}, {a.method}, distance {a.distance:g} m"
-            else:  # pragma: no cover - Action is closed
-                details = ""
-            table.add_row(str(i), a.kind, a.target, details)
-        if not rp.actions:
-            table.add_row("-", "(no action)", "", "")
-        _out.print(table)
-    _out.print(report.to_text(), markup=False)
-
-
 @app.command("plan")
 def plan_cmd(
     instruction: Annotated[
@@ -165,7 +143,7 @@ def plan_cmd(
         sys.stdout.write(json.dumps(doc, indent=2) + "\n")
         return
     _out.print(f"[bold]{world.id}[/] v{world.version}: {describe_intent(intent, world)}")
-    _print_plan_table(result.plan, report)
+    print_plan(result.plan, report)
     gap = "proven optimal" if result.optimal else f"gap {100 * result.gap:.2f} %"
     _out.print(
         f"total travel {result.total_distance_m:.2f} m (lower bound "

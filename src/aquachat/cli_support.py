@@ -16,6 +16,7 @@ from rich.console import Console
 if TYPE_CHECKING:
     from aquachat.planning.exact import PlanResult
     from aquachat.planning.intent import MissionIntent
+    from aquachat.planning.plan import Plan
     from aquachat.planning.validator import ValidationReport
     from aquachat.world import Scenario
 
@@ -29,6 +30,7 @@ __all__ = [
     "load_scenario",
     "out",
     "plan_or_fail",
+    "print_plan",
     "read_text_or_fail",
 ]
 
@@ -102,3 +104,28 @@ def plan_or_fail(
         raise fail("internal error: the planner produced a plan the validator rejects",
                    EXIT_INTERNAL)
     return result, report
+
+
+def print_plan(plan: Plan, report: ValidationReport) -> None:
+    """One table per ROV (actions, targets, points, helix directions) and the validation text."""
+    from rich.table import Table
+
+    from aquachat.planning.plan import InspectNet, MoveTo
+
+    for rov, rp in plan.items():
+        table = Table(title=f"{rov}  battery {rp.battery_status}  ({rp.thruster_status})")
+        for col, justify in (("#", "right"), ("action", "left"), ("target", "left"),
+                             ("details", "left")):
+            table.add_column(col, justify=justify)
+        for i, a in enumerate(rp.actions):
+            if isinstance(a, MoveTo):
+                details = f"x={a.x:.2f} y={a.y:.2f} z={a.z:.2f}"
+            elif isinstance(a, InspectNet):
+                details = f"{a.direction}, {a.method}, distance {a.distance:g} m"
+            else:  # pragma: no cover - Action is closed
+                details = ""
+            table.add_row(str(i), a.kind, a.target, details)
+        if not rp.actions:
+            table.add_row("-", "(no action)", "", "")
+        out.print(table)
+    out.print(report.to_text(), markup=False)

@@ -12,7 +12,6 @@ The commands are plain functions with typer annotations; :mod:`aquachat.cli` reg
 
 from __future__ import annotations
 
-import json
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Annotated, Any
@@ -24,6 +23,7 @@ from aquachat.cli_support import (
     ScenarioOpt,
     interpret_or_fail,
     plan_or_fail,
+    print_plan,
     read_text_or_fail,
 )
 from aquachat.cli_support import err as _err
@@ -221,7 +221,7 @@ def mission_cmd(
     if instruction is None:
         instruction = world.instruction or "Inspect all fish nets."
     intent = interpret_or_fail(instruction, world)
-    planned, _ = plan_or_fail(world, intent, time_limit)
+    planned, report = plan_or_fail(world, intent, time_limit)
     _out.print(f"[bold]{world.id}[/]: {describe_intent(intent, world)}", markup=True)
-    _out.print(json.dumps(planned.plan.to_paper_json(), indent=2), markup=False)
+    print_plan(planned.plan, report)
     _execute(world, planned.plan, intent, faults, seed, out, quick, figures)
