@@ -79,7 +79,7 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from aquachat.guidance.helix import HelixTrajectory
-from aquachat.vehicle.dynamics import _dyn_row, rotation_matrix
+from aquachat.vehicle.dynamics import _dyn_row
 from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.physics import Physics
 from aquachat.vehicle.sim import CurrentModel, TrackingTask, VehicleSpec
@@ -1331,9 +1331,8 @@ def run_detection_case(
     ach = np.zeros(6)
     plant_cmd = phys.command_buffer
     tau_d = phys.disturbance_buffer
-    f_const = current.force_ned if current is not None else np.zeros(3)
-    gust = np.zeros(2)
-    use_current = current is not None and (np.any(f_const != 0) or current.gust_std > 0)
+    gust = np.zeros((1, 2))
+    use_current = current is not None and current.active
     n_injected = 0
     msensor = motion_sensor or MotionSensorModel()
     excited: list[float | None] = [None] * len(faults)
@@ -1357,12 +1356,7 @@ def run_detection_case(
         plant_cmd[0] = cmd * eff
         if use_current:
             assert current is not None
-            f = f_const.copy()
-            if current.gust_std > 0:
-                gust = current.next_gust(gust, dt, rng)
-                f[:2] += gust
-            rot = rotation_matrix(phys.eta[0, 3], phys.eta[0, 4], phys.eta[0, 5])
-            tau_d[0, :3] = rot.T @ f
+            current.disturbance_into(phys.eta, gust, dt, rng, tau_d)
         phys.step(plant_cmd, tau_d)
         meas = tel.measure(phys.thrust[0], cmd, health_true, rng)
         if motion:

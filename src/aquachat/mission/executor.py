@@ -1106,8 +1106,7 @@ class _Executor:
         flush_rows = max(1, int(round(cfg.record_flush_s / (dt * cfg.record_every))))
         tau_d = phys.disturbance_buffer
         cur = cfg.current
-        use_current = cur is not None and (np.any(cur.force_ned != 0) or cur.gust_std > 0)
-        f_const = cur.force_ned if cur is not None else np.zeros(3)
+        use_current = cur is not None and cur.active
         gust = np.zeros((n, 2))
         faults = self.injected
         fi = 0
@@ -1233,15 +1232,7 @@ class _Executor:
                 self.progress(t, max(self.total_estimate, t))
             if use_current:
                 assert cur is not None
-                for i in range(n):
-                    fv = f_const.copy()
-                    if cur.gust_std > 0:
-                        gust[i] = cur.next_gust(gust[i], dt, self.cur_rng)
-                        fv[:2] += gust[i]
-                    from aquachat.vehicle.dynamics import rotation_matrix
-
-                    rot = rotation_matrix(phys.eta[i, 3], phys.eta[i, 4], phys.eta[i, 5])
-                    tau_d[i, :3] = rot.T @ fv
+                cur.disturbance_into(phys.eta, gust, dt, self.cur_rng, tau_d)
             if detect:
                 prev_cmd[:] = cmd
             if self.degraded_true:

@@ -95,6 +95,36 @@ class CurrentModel:
         a = math.exp(-dt / self.gust_time_constant)
         return a * gust + self.gust_std * math.sqrt(1.0 - a * a) * rng.standard_normal(2)
 
+    @property
+    def active(self) -> bool:
+        """True when the current exerts any force (constant part or gusts)."""
+        return bool(np.any(self.force_ned != 0.0) or self.gust_std > 0.0)
+
+    def disturbance_into(
+        self,
+        eta: NDArray[np.float64],
+        gust: NDArray[np.float64],
+        dt: float,
+        rng: np.random.Generator | None,
+        tau_d: NDArray[np.float64],
+    ) -> None:
+        """One control step of the current for a batch of vehicles.
+
+        Advances each vehicle's gust state ``gust`` (n, 2), NED, in place (vehicle by vehicle,
+        in order, from ``rng``) and writes the body-frame force ``R^T f`` into ``tau_d[:, :3]``
+        (n, 6), N, for poses ``eta`` (n, 6), NED.
+        """
+        f = np.repeat(self.force_ned[None, :], eta.shape[0], axis=0)
+        if self.gust_std > 0:
+            if rng is None:
+                raise ValueError("CurrentModel with gusts needs a numpy.random.Generator")
+            for i in range(eta.shape[0]):
+                gust[i] = self.next_gust(gust[i], dt, rng)
+            f[:, :2] += gust
+        for i in range(eta.shape[0]):
+            rot = rotation_matrix(eta[i, 3], eta[i, 4], eta[i, 5])
+            tau_d[i, :3] = rot.T @ f[i]  # world (NED) force -> body frame
+
 
 @dataclass(frozen=True)
 class VehicleSpec:
@@ -467,8 +497,7 @@ def simulate(
     refs = np.zeros((n, 8))
     tau_d = phys.disturbance_buffer
     gust = np.zeros((n, 2))
-    f_const = current.force_ned if current is not None else np.zeros(3)
-    use_current = current is not None and (np.any(f_const != 0) or current.gust_std > 0)
+    use_current = current is not None and current.active
     r_i = 0
     for k in range(steps + 1):
         t = k * dt
@@ -485,14 +514,7 @@ def simulate(
             break
         if use_current:
             assert current is not None
-            for i in range(n):
-                f = f_const.copy()
-                if current.gust_std > 0:
-                    assert rng is not None
-                    gust[i] = current.next_gust(gust[i], dt, rng)
-                    f[:2] += gust[i]
-                rot = rotation_matrix(phys.eta[i, 3], phys.eta[i, 4], phys.eta[i, 5])
-                tau_d[i, :3] = rot.T @ f  # world (NED) force -> body frame
+            current.disturbance_into(phys.eta, gust, dt, rng, tau_d)
         phys.step(cmd, tau_d)
         if on_step is not None:
             on_step(phys.time, phys)
