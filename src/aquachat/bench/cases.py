@@ -57,12 +57,9 @@ def paper_final_plan() -> tuple[Scenario, Plan]:
     RuntimeError
         If the plan does not have the paper's shape (a regression in the interpreter or planner).
     """
-    from aquachat.planning.exact import plan_exact
-    from aquachat.planning.interpret import interpret
-
     world = builtin_scenario("paper-final")
     assert world.instruction is not None
-    plan = plan_exact(world, interpret(world.instruction, world)).plan
+    plan = offline_planner(world, world.instruction)
     want = {"ROV1": (("cage_5", "cage_4", "cage_1"), "docking_station_1"),
             "ROV2": (("cage_2", "cage_3"), "docking_station_2")}
     got = {r: (p.inspected, p.final_target) for r, p in plan.items()}

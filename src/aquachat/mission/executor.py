@@ -92,8 +92,17 @@ from aquachat.guidance.helix import HelixTrajectory
 from aquachat.guidance.rrt import Path, PlanningError, RRTStarParams, plan_path
 from aquachat.guidance.timing import TrapezoidalPolylineTrajectory
 from aquachat.guidance.trajectory import HoldTrajectory, SequenceTrajectory, Trajectory
-from aquachat.mission.battery import BatteryComparison, compare_battery
+from aquachat.mission.battery import (
+    BLUEROV2_PACK,
+    HOTEL_LOAD_W,
+    BatteryComparison,
+    BatteryModel,
+    BatteryPack,
+    compare_battery,
+)
+from aquachat.mission.coverage import NetCoverage
 from aquachat.mission.faults import FaultSpec, check_faults, scenario_faults
+from aquachat.mission.metrics import MissionMetrics, rov_metrics
 from aquachat.mission.replan import (
     ExactReplanner,
     MissionState,
@@ -102,6 +111,7 @@ from aquachat.mission.replan import (
     validate_replan,
 )
 from aquachat.planning.controllability import is_capable
+from aquachat.planning.grammar import parse_plan
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.plan import Action, InspectNet, MoveTo, Plan, RovPlan
 from aquachat.planning.rollout import rollout
@@ -468,8 +478,8 @@ class MissionResult:
     failure : str or None
         Why not, when ``success`` is False.
     sim_time_s, wall_time_s : float
-    metrics : object or None
-        :class:`~aquachat.mission.metrics.MissionMetrics` when that module can compute them.
+    metrics : MissionMetrics or None
+        Per-ROV and mission metrics (set once the run has ended).
     """
 
     scenario: Scenario
@@ -484,7 +494,7 @@ class MissionResult:
     sim_time_s: float
     wall_time_s: float
     intent: MissionIntent | None = None
-    metrics: Any = None
+    metrics: MissionMetrics | None = None
 
     @property
     def real_time_factor(self) -> float:
@@ -660,8 +670,6 @@ class _Executor:
         recorder: Any,
         progress: ProgressCallback | None,
     ) -> None:
-        from aquachat.mission.battery import BLUEROV2_PACK, HOTEL_LOAD_W, BatteryModel, BatteryPack
-
         self.sc = scenario
         self.plan = plan
         self.intent = intent
@@ -1441,19 +1449,14 @@ def run_mission(
             report,
         )
     if not isinstance(plan, Plan):
-        from aquachat.planning.grammar import parse_plan
-
         plan = parse_plan(plan)
     rp = replanner if replanner is not None else ExactReplanner(cfg.replan_time_limit_s)
     ex = _Executor(scenario, plan, intent, faults, rng, cfg, rp, recorder, progress)
     return ex.run()
 
 
-def _metrics(result: MissionResult) -> Any:
+def _metrics(result: MissionResult) -> MissionMetrics:
     """:class:`~aquachat.mission.metrics.MissionMetrics` of a run (coverage from the traces)."""
-    from aquachat.mission.coverage import NetCoverage
-    from aquachat.mission.metrics import MissionMetrics, rov_metrics
-
     sc = result.scenario
     obstacles = obstacles_from_scenario(sc)
     per_rov = []
