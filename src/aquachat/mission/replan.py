@@ -38,8 +38,10 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from aquachat.planning.controllability import is_capable
+from aquachat.planning.exact import InfeasibleMission, plan_exact
 from aquachat.planning.intent import Assignment, MissionIntent
 from aquachat.planning.plan import Plan
+from aquachat.planning.validator import validate_plan
 from aquachat.world.models import Scenario
 
 __all__ = [
@@ -174,8 +176,6 @@ class Replanner(Protocol):
 
 def validate_replan(plan: Plan, state: MissionState) -> None:
     """Raise :class:`ReplanError` unless ``plan`` passes every hard rule in the current state."""
-    from aquachat.planning.validator import validate_plan
-
     report = validate_plan(plan, state.current_scenario(), state.remaining_intent())
     if not report.valid:
         raise ReplanError(
@@ -197,8 +197,6 @@ class ExactReplanner:
     time_limit_s: float = 5.0
 
     def __call__(self, state: MissionState) -> Plan:
-        from aquachat.planning.exact import InfeasibleMission, plan_exact
-
         try:
             result = plan_exact(
                 state.current_scenario(), state.remaining_intent(), time_limit_s=self.time_limit_s
