@@ -5,7 +5,6 @@
 * :mod:`~aquachat.mission.replan` -- the replanner interface and the exact-planner default.
 * :mod:`~aquachat.mission.faults` -- fault specs and the ``ROV2:T2@120s`` grammar.
 * :mod:`~aquachat.mission.detection` -- thruster fault detection from telemetry and motion.
-
 * :mod:`~aquachat.mission.battery` -- BlueROV2 pack energy model (thruster power + hotel load)
   and its comparison with the plan-level 25 %-per-inspection model.
 * :mod:`~aquachat.mission.coverage` -- net coverage by a forward camera.
@@ -13,64 +12,69 @@
   clearance, success).
 * :mod:`~aquachat.mission.records` -- run folders (scenario, plan, events, Parquet time series,
   summary) written incrementally and readable after a crash; see ``docs/RUN_RECORDS.md``.
+
+Names are re-exported lazily (PEP 562), so ``import aquachat.mission`` (and the CLI, which
+imports :mod:`aquachat.mission.cli`) does not pay for numba, pyarrow and the simulator until a
+name is used.
 """
 
-from aquachat.mission.battery import (
-    BLUEROV2_PACK,
-    HOTEL_LOAD_W,
-    BatteryCheckpoint,
-    BatteryComparison,
-    BatteryModel,
-    BatteryPack,
-    compare_battery,
-    energy_trace,
-    plan_level_soc,
-    soc_trace,
-)
-from aquachat.mission.coverage import (
-    ForwardCamera,
-    NetCoverage,
-    PatchGrid,
-    net_patches,
-    seen_mask,
-)
-from aquachat.mission.detection import (
-    DetectorParams,
-    FaultDetector,
-    TelemetryModel,
-)
-from aquachat.mission.executor import (
-    MissionConfig,
-    MissionError,
-    MissionResult,
-    PlanRefused,
-    mission_summary,
-    run_mission,
-)
-from aquachat.mission.faults import FaultSpec, FaultSpecError, parse_fault, parse_faults
-from aquachat.mission.metrics import (
-    DEFAULT_BODY_RADIUS_M,
-    DOF_NAMES,
-    DofStats,
-    MissionMetrics,
-    RovMetrics,
-    TrackingStats,
-    path_length,
-    rov_metrics,
-    tracking_errors,
-    tracking_stats,
-)
-from aquachat.mission.records import (
-    COLUMN_SCHEMA,
-    DEFAULT_COLUMNS,
-    REQUIRED_SUMMARY_KEYS,
-    ColumnInfo,
-    RunRecord,
-    RunRecorder,
-    read_run,
-    to_json_value,
-)
-from aquachat.mission.replan import ExactReplanner, MissionState, Replanner
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+#: Public name -> the module that defines it.
+_EXPORTS: dict[str, str] = {
+    "BLUEROV2_PACK": "aquachat.mission.battery",
+    "BatteryCheckpoint": "aquachat.mission.battery",
+    "BatteryComparison": "aquachat.mission.battery",
+    "BatteryModel": "aquachat.mission.battery",
+    "BatteryPack": "aquachat.mission.battery",
+    "HOTEL_LOAD_W": "aquachat.mission.battery",
+    "compare_battery": "aquachat.mission.battery",
+    "energy_trace": "aquachat.mission.battery",
+    "plan_level_soc": "aquachat.mission.battery",
+    "soc_trace": "aquachat.mission.battery",
+    "ForwardCamera": "aquachat.mission.coverage",
+    "NetCoverage": "aquachat.mission.coverage",
+    "PatchGrid": "aquachat.mission.coverage",
+    "net_patches": "aquachat.mission.coverage",
+    "seen_mask": "aquachat.mission.coverage",
+    "DetectorParams": "aquachat.mission.detection",
+    "FaultDetector": "aquachat.mission.detection",
+    "TelemetryModel": "aquachat.mission.detection",
+    "MissionConfig": "aquachat.mission.executor",
+    "MissionError": "aquachat.mission.executor",
+    "MissionResult": "aquachat.mission.executor",
+    "PlanRefused": "aquachat.mission.executor",
+    "mission_summary": "aquachat.mission.executor",
+    "run_mission": "aquachat.mission.executor",
+    "FaultSpec": "aquachat.mission.faults",
+    "FaultSpecError": "aquachat.mission.faults",
+    "parse_fault": "aquachat.mission.faults",
+    "parse_faults": "aquachat.mission.faults",
+    "DEFAULT_BODY_RADIUS_M": "aquachat.mission.metrics",
+    "DOF_NAMES": "aquachat.mission.metrics",
+    "DofStats": "aquachat.mission.metrics",
+    "MissionMetrics": "aquachat.mission.metrics",
+    "RovMetrics": "aquachat.mission.metrics",
+    "TrackingStats": "aquachat.mission.metrics",
+    "path_length": "aquachat.mission.metrics",
+    "rov_metrics": "aquachat.mission.metrics",
+    "tracking_errors": "aquachat.mission.metrics",
+    "tracking_stats": "aquachat.mission.metrics",
+    "COLUMN_SCHEMA": "aquachat.mission.records",
+    "ColumnInfo": "aquachat.mission.records",
+    "DEFAULT_COLUMNS": "aquachat.mission.records",
+    "REQUIRED_SUMMARY_KEYS": "aquachat.mission.records",
+    "RunRecord": "aquachat.mission.records",
+    "RunRecorder": "aquachat.mission.records",
+    "read_run": "aquachat.mission.records",
+    "to_json_value": "aquachat.mission.records",
+    "ExactReplanner": "aquachat.mission.replan",
+    "MissionState": "aquachat.mission.replan",
+    "Replanner": "aquachat.mission.replan",
+}
 
 __all__ = [
     "BLUEROV2_PACK",
@@ -123,3 +127,17 @@ __all__ = [
     "tracking_errors",
     "tracking_stats",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    try:
+        module = _EXPORTS[name]
+    except KeyError:
+        raise AttributeError(f"module 'aquachat.mission' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # cache: later look-ups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_EXPORTS])
