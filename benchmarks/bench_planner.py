@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 from aquachat.planning import exact as exact_mod
-from aquachat.planning.exact import PlanResult, plan_exact
+from aquachat.planning.exact import ExactResult, plan_exact
 from aquachat.planning.exact_instances import random_instance
 from aquachat.planning.intent import Assignment, MissionIntent
 from aquachat.planning.validator import validate_plan
@@ -55,7 +55,7 @@ def cases() -> list[tuple[str, Scenario, MissionIntent]]:
 
 
 def _timed(sc: Scenario, intent: MissionIntent, repeat: int,
-           time_limit: float) -> tuple[float, PlanResult]:
+           time_limit: float) -> tuple[float, ExactResult]:
     times = []
     res = None
     for _ in range(repeat):
@@ -66,7 +66,7 @@ def _timed(sc: Scenario, intent: MissionIntent, repeat: int,
     return statistics.median(times), res
 
 
-def _row(name: str, t: float, target: float, res: PlanResult, valid: bool) -> str:
+def _row(name: str, t: float, target: float, res: ExactResult, valid: bool) -> str:
     return (f"{name:<14} {1e3 * t:>9.1f} {1e3 * target:>9.0f} {t / target:>6.2f} "
             f"{res.total_distance_m:>10.2f} {res.lower_bound_m:>10.2f} {100 * res.gap:>7.3f} "
             f"{'yes' if res.optimal else 'no':>7} {'yes' if valid else 'NO':>6} "

@@ -14,7 +14,7 @@ import typer
 from rich.console import Console
 
 if TYPE_CHECKING:
-    from aquachat.planning.exact import PlanResult
+    from aquachat.planning.exact import ExactResult
     from aquachat.planning.intent import MissionIntent
     from aquachat.planning.plan import Plan
     from aquachat.planning.validator import ValidationReport
@@ -89,7 +89,7 @@ def interpret_or_fail(instruction: str, world: Scenario) -> MissionIntent:
 
 def plan_or_fail(
     world: Scenario, intent: MissionIntent, time_limit_s: float
-) -> tuple[PlanResult, ValidationReport]:
+) -> tuple[ExactResult, ValidationReport]:
     """Exact plan and its validation; exit 2 when infeasible, 3 if the validator rejects it."""
     from aquachat.planning.exact import InfeasibleMission, plan_exact
     from aquachat.planning.validator import validate_plan

@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from aquachat.planning import exact as exact_mod
-from aquachat.planning.exact import InfeasibleMission, PlanResult, plan_exact
+from aquachat.planning.exact import ExactResult, InfeasibleMission, plan_exact
 from aquachat.planning.exact_geom import CageVisit, FixedPoint, refine_route, route_length
 from aquachat.planning.exact_instances import random_instance
 from aquachat.planning.intent import Assignment, MissionIntent
@@ -45,7 +45,7 @@ def _docks(plan: Plan, rov: str) -> list[str]:
     return [a.target for a in acts[:-1] if isinstance(a, MoveTo) and a.is_docking]
 
 
-def _check_common(res: PlanResult, sc: Scenario, intent: MissionIntent) -> None:
+def _check_common(res: ExactResult, sc: Scenario, intent: MissionIntent) -> None:
     rep = validate_plan(res.plan, sc, intent)
     assert rep.valid, rep.to_text()
     assert not rep.findings, [f.message for f in rep.findings]  # no soft-rule warning either

@@ -6,7 +6,7 @@ from aquachat.planning.controllability import (
     controllability_report,
     is_capable,
 )
-from aquachat.planning.exact import InfeasibleMission, PlanResult, plan_exact
+from aquachat.planning.exact import ExactResult, InfeasibleMission, plan_exact
 from aquachat.planning.grammar import (
     PlanRead,
     PlanSyntaxError,
@@ -37,7 +37,7 @@ __all__ = [
     "MoveTo",
     "Plan",
     "PlanRead",
-    "PlanResult",
+    "ExactResult",
     "PlanSyntaxError",
     "Rollout",
     "RovPlan",

@@ -108,7 +108,7 @@ from aquachat.world.models import ROV, Scenario
 __all__ = [
     "EXACT_MAX_SEQUENCES",
     "InfeasibleMission",
-    "PlanResult",
+    "ExactResult",
     "RouteStop",
     "plan_exact",
 ]
@@ -149,7 +149,7 @@ class RouteStop:
 
 
 @dataclass(frozen=True)
-class PlanResult:
+class ExactResult:
     """What :func:`plan_exact` returns.
 
     Attributes
@@ -1594,7 +1594,7 @@ def _describe_route(P: _Problem, rv: _Rov, actions: Sequence[Action], level: flo
 
 
 def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
-               time_limit_s: float = 10.0, minimize_dockings: bool = True) -> PlanResult:
+               time_limit_s: float = 10.0, minimize_dockings: bool = True) -> ExactResult:
     """The valid plan of least total travel distance for a world and a mission intent.
 
     Parameters
@@ -1615,7 +1615,7 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
 
     Returns
     -------
-    PlanResult
+    ExactResult
 
     Raises
     ------
@@ -1691,7 +1691,7 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
         + "; ".join(texts) + f". Total travel {total:.3f} m, makespan {makespan:.3f} m, "
         + status + f", {method} search, {nodes} nodes."
     )
-    return PlanResult(
+    return ExactResult(
         plan=Plan(rov_plans),
         total_distance_m=total,
         per_rov_distance_m=per_rov,
