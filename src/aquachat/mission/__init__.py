@@ -2,6 +2,7 @@
 
 * :mod:`~aquachat.mission.executor` -- :func:`run_mission`: all ROVs of a validated plan on one
   simulated clock (RRT* paths, helices, docking), detection-driven allocation, replanning.
+* :mod:`~aquachat.mission.config` -- :class:`MissionConfig`, the settings of a run.
 * :mod:`~aquachat.mission.replan` -- the replanner interface and the exact-planner default.
 * :mod:`~aquachat.mission.faults` -- fault specs and the ``ROV2:T2@120s`` grammar.
 * :mod:`~aquachat.mission.detection` -- thruster fault detection from telemetry and motion.
@@ -43,7 +44,7 @@ _EXPORTS: dict[str, str] = {
     "DetectorParams": "aquachat.mission.detection",
     "FaultDetector": "aquachat.mission.detection",
     "TelemetryModel": "aquachat.mission.detection",
-    "MissionConfig": "aquachat.mission.executor",
+    "MissionConfig": "aquachat.mission.config",
     "MissionError": "aquachat.mission.executor",
     "MissionResult": "aquachat.mission.executor",
     "PlanRefused": "aquachat.mission.executor",
