@@ -22,6 +22,7 @@ __all__ = [
     "LLMError",
     "LLMModelNotFound",
     "LLMReplayMismatch",
+    "LLMSpecError",
     "LLMTimeout",
     "LLMUnavailable",
     "Message",
@@ -172,3 +173,8 @@ class LLMTimeout(LLMError):
 
 class LLMReplayMismatch(LLMError):
     """A replayed transcript has no recorded reply for the messages now sent."""
+
+
+class LLMSpecError(LLMError, ValueError):
+    """A client spec string (``--llm``) that names no known kind of client; the message gives the
+    value and the allowed forms."""
