@@ -13,6 +13,8 @@ from aquachat.world.models import Scenario
 __all__ = [
     "BUILTIN_SCENARIO_IDS",
     "DEFAULT_SCENARIO_ID",
+    "FARM_SCENARIO_IDS",
+    "KNOWN_SCENARIO_IDS",
     "ScenarioInfo",
     "builtin_scenario",
     "list_scenarios",
@@ -29,6 +31,13 @@ BUILTIN_SCENARIO_IDS: tuple[str, ...] = (
     "paper-s4",
     "paper-final",
 )
+
+#: Further built-in worlds, beyond the paper's (3-4 ROVs, 7+ cages; the interpreter's paraphrase
+#: corpus runs on them). Resolvable like the CASES.md ids, but not listed among them.
+FARM_SCENARIO_IDS: tuple[str, ...] = ("farm-w7", "farm-w9")
+
+#: Every id :func:`builtin_scenario` and :func:`resolve_scenario` accept.
+KNOWN_SCENARIO_IDS: tuple[str, ...] = BUILTIN_SCENARIO_IDS + FARM_SCENARIO_IDS
 
 #: The paper's world, used when no scenario is given.
 DEFAULT_SCENARIO_ID = "paper-w0"
@@ -65,9 +74,9 @@ def builtin_scenario(scenario_id: str) -> Scenario:
         Unknown id or version, with the list of known ids.
     """
     sid, _, ver = scenario_id.partition("@")
-    if sid not in BUILTIN_SCENARIO_IDS:
+    if sid not in KNOWN_SCENARIO_IDS:
         raise KeyError(
-            f"unknown scenario id {sid!r}; built-in ids: {', '.join(BUILTIN_SCENARIO_IDS)}"
+            f"unknown scenario id {sid!r}; built-in ids: {', '.join(KNOWN_SCENARIO_IDS)}"
         )
     sc = _load_builtin(sid)
     if ver and ver.lstrip("v") != str(sc.version):
@@ -98,7 +107,7 @@ def resolve_scenario(ref: str | None) -> Scenario:
     """
     if ref is None:
         return builtin_scenario(DEFAULT_SCENARIO_ID)
-    if ref.partition("@")[0] in BUILTIN_SCENARIO_IDS:
+    if ref.partition("@")[0] in KNOWN_SCENARIO_IDS:
         try:
             return builtin_scenario(ref)
         except KeyError as err:
@@ -108,5 +117,5 @@ def resolve_scenario(ref: str | None) -> Scenario:
         return load_scenario_file(p)
     raise ScenarioError(
         ref,
-        [f"not a built-in scenario id ({', '.join(BUILTIN_SCENARIO_IDS)}) nor an existing file"],
+        [f"not a built-in scenario id ({', '.join(KNOWN_SCENARIO_IDS)}) nor an existing file"],
     )
