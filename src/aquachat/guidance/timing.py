@@ -11,7 +11,7 @@ segments; the first horizontal direction is used before it). It changes stepwise
 travel to ``final_yaw`` over the deceleration phase with a smoothstep weight, and ``yaw_rate``
 is the exact derivative of that blend.
 
-:class:`TrapezoidalPolylineTrajectory` satisfies :class:`aquachat.guidance.trajectory.Trajectory`.
+:class:`TrapezoidalPolylineTrajectory` satisfies :class:`aquachat.vehicle.reference.Trajectory`.
 """
 
 from __future__ import annotations

@@ -1,19 +1,21 @@
 """Timed reference trajectories in the scenario frame (x east, y north, z up, yaw CCW from east).
 
 A :class:`Trajectory` is anything with ``duration`` (s) and ``sample(t) -> (pos[3], vel[3], yaw,
-yaw_rate)``; the vehicle controller tracks it. :class:`PolylineTrajectory` moves at constant speed
-along waypoints (e.g. an RRT* path), :class:`HoldTrajectory` holds a pose and
-:class:`SequenceTrajectory` chains legs in time.
+yaw_rate)``; the vehicle controller tracks it. The protocol belongs to the plant
+(:mod:`aquachat.vehicle.reference`) and is re-exported here; the classes below implement it.
+:class:`PolylineTrajectory` moves at constant speed along waypoints (e.g. an RRT* path),
+:class:`HoldTrajectory` holds a pose and :class:`SequenceTrajectory` chains legs in time.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from aquachat.vehicle.reference import Trajectory, TrajectorySample
 
 __all__ = [
     "Trajectory",
@@ -22,23 +24,6 @@ __all__ = [
     "PolylineTrajectory",
     "SequenceTrajectory",
 ]
-
-TrajectorySample = tuple[NDArray[np.float64], NDArray[np.float64], float, float]
-"""(position (3,) m, velocity (3,) m/s, yaw rad, yaw rate rad/s), scenario frame."""
-
-
-@runtime_checkable
-class Trajectory(Protocol):
-    """A timed reference: position, velocity, yaw and yaw rate in the scenario frame."""
-
-    @property
-    def duration(self) -> float:
-        """Time (s) at which the trajectory ends (it holds its last pose afterwards)."""
-        ...
-
-    def sample(self, t: float) -> TrajectorySample:
-        """Reference at time ``t`` (s): ``(pos[3] m, vel[3] m/s, yaw rad, yaw_rate rad/s)``."""
-        ...
 
 
 @dataclass(frozen=True)

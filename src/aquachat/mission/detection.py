@@ -79,7 +79,7 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from aquachat.guidance.helix import HelixTrajectory
-from aquachat.vehicle.dynamics import _dyn_row
+from aquachat.vehicle.kernels import dyn_row as _dyn_row
 from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.physics import Physics
 from aquachat.vehicle.sim import CurrentModel, TrackingTask, VehicleSpec

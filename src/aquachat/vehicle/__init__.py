@@ -4,21 +4,49 @@ Layers (like dm_control): :class:`Physics` (state, the one dynamics function, RK
 check) -> :class:`TrackingTask` (trajectory reference, PID, allocation) -> :func:`simulate`
 (steps all vehicles, returns :class:`SimResult` objects). Users see the scenario frame
 (x east, y north, z up); NED/body are internal (:mod:`aquachat.vehicle.frames`).
+
+* :mod:`~aquachat.vehicle.reference` -- the :class:`Trajectory` protocol the task layer tracks
+  (implemented by :mod:`aquachat.guidance`); the vehicle package imports no higher layer.
+* :mod:`~aquachat.vehicle.kernels` -- the compiled kernels shared by the modules (dynamics row,
+  RK4, rotation, PID), with their array layouts.
+
+Names are re-exported lazily (PEP 562), so importing a light module such as
+:mod:`aquachat.vehicle.reference` (as :mod:`aquachat.guidance` does) does not pay for numba and the
+simulator until a name that needs them is used.
 """
 
-from aquachat.vehicle.control import CascadedPID, PIDGains, pid_step
-from aquachat.vehicle.dynamics import dynamics, kinetic_energy, potential_energy, rotation_matrix
-from aquachat.vehicle.params import BlueROV2Params
-from aquachat.vehicle.physics import Physics, SimulationDivergedError, VehicleState
-from aquachat.vehicle.sim import (
-    DEFAULT_WEIGHTS,
-    CurrentModel,
-    SimResult,
-    TrackingTask,
-    VehicleSpec,
-    simulate,
-)
-from aquachat.vehicle.thrusters import ThrusterFault, ThrusterParams, thruster_power
+from __future__ import annotations
+
+import importlib
+import sys
+import types
+from typing import Any
+
+#: Public name -> the module that defines it.
+_EXPORTS: dict[str, str] = {
+    "CascadedPID": "aquachat.vehicle.control",
+    "PIDGains": "aquachat.vehicle.control",
+    "pid_step": "aquachat.vehicle.control",
+    "dynamics": "aquachat.vehicle.dynamics",
+    "kinetic_energy": "aquachat.vehicle.dynamics",
+    "potential_energy": "aquachat.vehicle.dynamics",
+    "rotation_matrix": "aquachat.vehicle.dynamics",
+    "BlueROV2Params": "aquachat.vehicle.params",
+    "Physics": "aquachat.vehicle.physics",
+    "SimulationDivergedError": "aquachat.vehicle.physics",
+    "VehicleState": "aquachat.vehicle.physics",
+    "Trajectory": "aquachat.vehicle.reference",
+    "TrajectorySample": "aquachat.vehicle.reference",
+    "DEFAULT_WEIGHTS": "aquachat.vehicle.sim",
+    "CurrentModel": "aquachat.vehicle.sim",
+    "SimResult": "aquachat.vehicle.sim",
+    "TrackingTask": "aquachat.vehicle.sim",
+    "VehicleSpec": "aquachat.vehicle.sim",
+    "simulate": "aquachat.vehicle.sim",
+    "ThrusterFault": "aquachat.vehicle.thrusters",
+    "ThrusterParams": "aquachat.vehicle.thrusters",
+    "thruster_power": "aquachat.vehicle.thrusters",
+}
 
 __all__ = [
     "BlueROV2Params",
@@ -32,6 +60,8 @@ __all__ = [
     "ThrusterFault",
     "ThrusterParams",
     "TrackingTask",
+    "Trajectory",
+    "TrajectorySample",
     "VehicleSpec",
     "VehicleState",
     "dynamics",
@@ -42,3 +72,39 @@ __all__ = [
     "simulate",
     "thruster_power",
 ]
+
+
+class _VehiclePackage(types.ModuleType):
+    """The package module, so that ``aquachat.vehicle.dynamics`` stays the re-exported function.
+
+    ``dynamics`` names both a submodule and its function. An eager ``from ... import dynamics``
+    rebinds the attribute to the function after the import system has set it to the submodule;
+    with lazy re-exports the import system may set it at any time, so the attribute is a
+    property that always answers the function (``from aquachat.vehicle.dynamics import ...``
+    reads ``sys.modules`` and is unaffected).
+    """
+
+    @property
+    def dynamics(self) -> Any:
+        return importlib.import_module("aquachat.vehicle.dynamics").dynamics
+
+    @dynamics.setter
+    def dynamics(self, value: Any) -> None:
+        pass  # the import system binding the submodule; the function stays the attribute
+
+
+sys.modules[__name__].__class__ = _VehiclePackage
+
+
+def __getattr__(name: str) -> Any:
+    try:
+        module = _EXPORTS[name]
+    except KeyError:
+        raise AttributeError(f"module 'aquachat.vehicle' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # cache: later look-ups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_EXPORTS])

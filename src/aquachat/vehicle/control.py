@@ -27,10 +27,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
-from aquachat.vehicle.dynamics import _dyn_row, rotation_entries
+from aquachat.vehicle.kernels import pid_kernel
 from aquachat.vehicle.params import BlueROV2Params
 
 __all__ = ["PIDGains", "CascadedPID", "pid_step", "N_INTEGRATORS"]
@@ -111,67 +110,6 @@ class PIDGains:
         ).astype(np.float64)
 
 
-@njit(cache=True)
-def _clip(x, lim):  # pragma: no cover - compiled
-    return min(max(x, -lim), lim)
-
-
-@njit(cache=True)
-def _pid_kernel(eta, nu, ref, integ, g, pv, dt, sat, tau):  # pragma: no cover - compiled
-    # ref: [x, y, z, vx, vy, vz, psi, psi_dot] in NED
-    phi = eta[3]
-    th = eta[4]
-    psi = eta[5]
-    e = np.empty(4)
-    for k in range(3):
-        e[k] = ref[k] - eta[k]
-    e[3] = (ref[6] - psi + math.pi) % (2.0 * math.pi) - math.pi
-    vd_w = np.empty(4)
-    for k in range(4):
-        if not sat[k]:
-            integ[k] = _clip(integ[k] + e[k] * dt, g[8 + k])
-        ff = ref[3 + k] if k < 3 else ref[7]
-        vd_w[k] = ff + g[k] * e[k] + g[4 + k] * integ[k]
-    # speed limits
-    hs = math.hypot(vd_w[0], vd_w[1])
-    if hs > g[28]:
-        vd_w[0] *= g[28] / hs
-        vd_w[1] *= g[28] / hs
-    vd_w[2] = _clip(vd_w[2], g[29])
-    vd_w[3] = _clip(vd_w[3], g[30])
-    cphi = math.cos(phi)
-    sphi = math.sin(phi)
-    cth = math.cos(th)
-    # R^T v (R = Rz Ry Rx)
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_entries(phi, th, psi)
-    nud = np.zeros(6)
-    nud[0] = r00 * vd_w[0] + r10 * vd_w[1] + r20 * vd_w[2]
-    nud[1] = r01 * vd_w[0] + r11 * vd_w[1] + r21 * vd_w[2]
-    nud[2] = r02 * vd_w[0] + r12 * vd_w[1] + r22 * vd_w[2]
-    nud[5] = (vd_w[3] * cth - sphi * nu[4]) / cphi
-    idx = (0, 1, 2, 5)
-    for k in range(6):
-        tau[k] = 0.0
-    if g[31] > 0.5:
-        zero = np.zeros(6)
-        ed = np.empty(6)
-        nd = np.empty(6)
-        _dyn_row(eta, nud, zero, pv, ed, nd)
-        # tau_ff = -M nd  (M at pv[36:72])
-        for a in range(4):
-            i = idx[a]
-            acc = 0.0
-            for j in range(6):
-                acc -= pv[36 + i * 6 + j] * nd[j]
-            tau[i] = acc
-    for a in range(4):
-        i = idx[a]
-        ev = nud[i] - nu[i]
-        if not sat[a]:
-            integ[4 + a] = _clip(integ[4 + a] + ev * dt, g[20 + a])
-        tau[i] += g[24 + a] * (g[12 + a] * ev + g[16 + a] * integ[4 + a])
-
-
 def pid_step(
     eta: NDArray[np.float64],
     nu: NDArray[np.float64],
@@ -206,7 +144,7 @@ def pid_step(
         Demanded generalised force [X, Y, Z, 0, 0, N] in the body frame, N and N m.
     """
     tau = np.empty(6)
-    _pid_kernel(eta, nu, ref_ned, integrators, gains_packed, params.packed, dt, saturated, tau)
+    pid_kernel(eta, nu, ref_ned, integrators, gains_packed, params.packed, dt, saturated, tau)
     return tau
 
 

@@ -15,13 +15,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from aquachat.vehicle.dynamics import STATUS_NONFINITE, _rk4_batch
 from aquachat.vehicle.frames import (
     ned_to_scenario_position,
     ned_to_scenario_yaw,
     scenario_to_ned_position,
     scenario_to_ned_yaw,
 )
+from aquachat.vehicle.kernels import STATUS_NONFINITE, rk4_batch
 from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.thruster_config import BLUEROV2_K, N_THRUSTERS
 from aquachat.vehicle.thrusters import ThrusterParams, saturate
@@ -208,7 +208,7 @@ class Physics:
         elif tau_d is not self._tau_d:
             self._tau_d[:] = np.asarray(tau_d, dtype=float).reshape(self.n, 6)
         status = self._status
-        bad = _rk4_batch(
+        bad = rk4_batch(
             self.eta,
             self.nu,
             self.thrust,

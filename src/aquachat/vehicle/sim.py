@@ -21,17 +21,18 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from aquachat.guidance.trajectory import Trajectory
 from aquachat.vehicle.allocation import ThrustAllocator
-from aquachat.vehicle.control import N_INTEGRATORS, PIDGains, _pid_kernel
+from aquachat.vehicle.control import N_INTEGRATORS, PIDGains
 from aquachat.vehicle.dynamics import rotation_matrix
 from aquachat.vehicle.frames import (
     ned_to_scenario_position,
     ned_to_scenario_yaw,
     wrap_angle,
 )
+from aquachat.vehicle.kernels import pid_kernel
 from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.physics import Physics
+from aquachat.vehicle.reference import Trajectory
 from aquachat.vehicle.thruster_config import BLUEROV2_K, N_THRUSTERS
 from aquachat.vehicle.thrusters import ThrusterFault, ThrusterParams, health_at, thruster_power
 
@@ -319,7 +320,7 @@ class TrackingTask:
     ) -> None:
         """Like :meth:`command`, writing into the given (6,) rows."""
         ref = self.reference(t)
-        _pid_kernel(
+        pid_kernel(
             eta, nu, ref, self.integrators, self._gains, self._pv, self.dt, self.saturated, demand
         )
         u = self.allocator.solve(demand)

@@ -1,0 +1,408 @@
+"""The compiled (numba) kernels the vehicle modules share: dynamics, RK4, rotation, PID.
+
+One module so that every cross-module kernel has a public name, a documented array layout and one
+numba cache file: a kernel that calls another is re-compiled when either changes (numba's cache
+is keyed by the source file of the function it compiles).
+
+* :func:`rotation_entries` -- ZYX-Euler rotation as nine scalars (inlined into its callers).
+* :func:`dyn_row` -- the one dynamics function (Fossen 6-DOF, :mod:`aquachat.vehicle.dynamics`
+  explains the model); :func:`dyn_batch` maps it over rows.
+* :func:`rk4_batch` -- the plant integrator (rigid body + first-order thruster lag) with the
+  divergence check (:data:`STATUS_OK`, :data:`STATUS_NONFINITE`, :data:`STATUS_RUNAWAY`).
+* :func:`pid_kernel` -- the cascaded PID step (:mod:`aquachat.vehicle.control`).
+
+Frames and units: NED pose ``eta = [x, y, z (m, z down), phi, theta, psi (rad)]``, body velocity
+``nu = [u, v, w (m/s), p, q, r (rad/s)]``, generalised forces ``[X, Y, Z (N), K, M, N (N m)]``.
+Kernels write into caller-owned buffers and allocate as little as possible; the Python wrappers
+(:func:`~aquachat.vehicle.dynamics.dynamics`, :func:`~aquachat.vehicle.dynamics.rk4_step`,
+:func:`~aquachat.vehicle.control.pid_step`) check shapes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "STATUS_NONFINITE",
+    "STATUS_OK",
+    "STATUS_RUNAWAY",
+    "dyn_batch",
+    "dyn_row",
+    "pid_kernel",
+    "rk4_batch",
+    "rotation_entries",
+]
+
+STATUS_OK = 0
+"""Status code of :func:`rk4_batch`: the vehicle's state is finite and within the limits."""
+STATUS_NONFINITE = 1
+"""Status code of :func:`rk4_batch`: a pose or velocity entry is not finite."""
+STATUS_RUNAWAY = 2
+"""Status code of :func:`rk4_batch`: speed, rate or pitch beyond the runaway limits."""
+
+
+@njit(cache=True, inline="always")
+def rotation_entries(phi, theta, psi):  # pragma: no cover - compiled
+    """ZYX-Euler rotation body -> NED, ``R = Rz(psi) Ry(theta) Rx(phi)`` (Fossen eq. 2.18).
+
+    Parameters
+    ----------
+    phi, theta, psi : float
+        Roll, pitch and yaw, rad.
+
+    Returns
+    -------
+    tuple of 9 float
+        The entries of ``R`` row by row ``(r00, r01, r02, r10, ..., r22)`` (dimensionless),
+        for the compiled kernels (inlined into each caller); the array version is
+        :func:`aquachat.vehicle.dynamics.rotation_matrix`.
+    """
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    return (cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st,
+            sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf,
+            -st, ct * sf, ct * cf)
+
+
+@njit(cache=True)
+def dyn_row(eta, nu, tau, pv, eta_dot, nu_dot):  # pragma: no cover - compiled
+    """The one dynamics function: ``eta_dot = J(eta) nu``, ``M nu_dot = tau - C nu - D nu - g``.
+
+    One vehicle, no allocation: the outputs are written into the caller's buffers.
+
+    Parameters
+    ----------
+    eta : ndarray, shape (6,)
+        NED pose ``[x, y, z (m, z down), phi, theta, psi (rad)]``.
+    nu : ndarray, shape (6,)
+        Body velocity ``[u, v, w (m/s), p, q, r (rad/s)]``.
+    tau : ndarray, shape (6,)
+        Total generalised force in the body frame ``[X, Y, Z (N), K, M, N (N m)]``.
+    pv : ndarray, shape (92,)
+        :attr:`BlueROV2Params.packed`: ``M^-1`` (36, row-major), ``M`` (36), linear damping (6),
+        quadratic damping (6), W, B (N), r_g (3, m), r_b (3, m).
+    eta_dot : ndarray, shape (6,)
+        Output: pose rate, m/s and rad/s.
+    nu_dot : ndarray, shape (6,)
+        Output: body acceleration, m/s^2 and rad/s^2.
+    """
+    phi = eta[3]
+    th = eta[4]
+    psi = eta[5]
+    cphi = math.cos(phi)
+    sphi = math.sin(phi)
+    cth = math.cos(th)
+    sth = math.sin(th)
+    u = nu[0]
+    v = nu[1]
+    w = nu[2]
+    p = nu[3]
+    q = nu[4]
+    r = nu[5]
+    # kinematics: R = Rz Ry Rx
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_entries(phi, th, psi)
+    eta_dot[0] = r00 * u + r01 * v + r02 * w
+    eta_dot[1] = r10 * u + r11 * v + r12 * w
+    eta_dot[2] = r20 * u + r21 * v + r22 * w
+    tth = sth / cth
+    eta_dot[3] = p + sphi * tth * q + cphi * tth * r
+    eta_dot[4] = cphi * q - sphi * r
+    eta_dot[5] = (sphi * q + cphi * r) / cth
+    # a = M11 nu1 + M12 nu2 ; b = M21 nu1 + M22 nu2 (M at pv[36:72], row-major)
+    a0 = 0.0
+    a1 = 0.0
+    a2 = 0.0
+    b0 = 0.0
+    b1 = 0.0
+    b2 = 0.0
+    for j in range(6):
+        a0 += pv[36 + 0 * 6 + j] * nu[j]
+        a1 += pv[36 + 1 * 6 + j] * nu[j]
+        a2 += pv[36 + 2 * 6 + j] * nu[j]
+        b0 += pv[36 + 3 * 6 + j] * nu[j]
+        b1 += pv[36 + 4 * 6 + j] * nu[j]
+        b2 += pv[36 + 5 * 6 + j] * nu[j]
+    # C nu = [nu2 x a ; nu1 x a + nu2 x b]
+    c0 = q * a2 - r * a1
+    c1 = r * a0 - p * a2
+    c2 = p * a1 - q * a0
+    c3 = v * a2 - w * a1 + q * b2 - r * b1
+    c4 = w * a0 - u * a2 + r * b0 - p * b2
+    c5 = u * a1 - v * a0 + p * b1 - q * b0
+    # restoring forces: f_g = R^T [0,0,W], f_b = -R^T [0,0,B]
+    wgt = pv[84]
+    buo = pv[85]
+    ex = r20
+    ey = r21
+    ez = r22  # third row of R = R^T e_z
+    fgx = wgt * ex
+    fgy = wgt * ey
+    fgz = wgt * ez
+    fbx = -buo * ex
+    fby = -buo * ey
+    fbz = -buo * ez
+    xg = pv[86]
+    yg = pv[87]
+    zg = pv[88]
+    xb = pv[89]
+    yb = pv[90]
+    zb = pv[91]
+    g0 = -(fgx + fbx)
+    g1 = -(fgy + fby)
+    g2 = -(fgz + fbz)
+    g3 = -((yg * fgz - zg * fgy) + (yb * fbz - zb * fby))
+    g4 = -((zg * fgx - xg * fgz) + (zb * fbx - xb * fbz))
+    g5 = -((xg * fgy - yg * fgx) + (xb * fby - yb * fbx))
+    rhs0 = tau[0] - c0 + (pv[72] + pv[78] * abs(u)) * u - g0
+    rhs1 = tau[1] - c1 + (pv[73] + pv[79] * abs(v)) * v - g1
+    rhs2 = tau[2] - c2 + (pv[74] + pv[80] * abs(w)) * w - g2
+    rhs3 = tau[3] - c3 + (pv[75] + pv[81] * abs(p)) * p - g3
+    rhs4 = tau[4] - c4 + (pv[76] + pv[82] * abs(q)) * q - g4
+    rhs5 = tau[5] - c5 + (pv[77] + pv[83] * abs(r)) * r - g5
+    for i in range(6):
+        nu_dot[i] = (
+            pv[i * 6 + 0] * rhs0
+            + pv[i * 6 + 1] * rhs1
+            + pv[i * 6 + 2] * rhs2
+            + pv[i * 6 + 3] * rhs3
+            + pv[i * 6 + 4] * rhs4
+            + pv[i * 6 + 5] * rhs5
+        )
+
+
+@njit(cache=True)
+def dyn_batch(eta, nu, tau, pv, eta_dot, nu_dot):  # pragma: no cover - compiled
+    """:func:`dyn_row` over a batch: row ``i`` of every (n, 6) array is one vehicle.
+
+    ``eta``, ``nu``, ``tau`` (n, 6) as in :func:`dyn_row` (m, rad, m/s, rad/s, N, N m); ``pv``
+    (92,) shared by all rows; ``eta_dot``, ``nu_dot`` (n, 6) outputs.
+    """
+    for i in range(eta.shape[0]):
+        dyn_row(eta[i], nu[i], tau[i], pv, eta_dot[i], nu_dot[i])
+
+
+@njit(cache=True)
+def _plant_deriv(eta, nu, thr, thr_cmd, tau_d, kmat, tconst, pv, d_eta, d_nu, d_thr, tau):
+    # pragma: no cover - compiled
+    """Right-hand side of the plant (rigid body + first-order thruster lag), one vehicle.
+
+    ``tau = tau_d + K thr`` (N, N m; written into the scratch row ``tau``), ``d_thr = (thr_cmd -
+    thr) / tconst`` (N/s), and :func:`dyn_row` for ``d_eta``, ``d_nu``. Shapes: ``kmat`` (6, 6),
+    every other array (6,).
+    """
+    for i in range(6):
+        acc = tau_d[i]
+        for j in range(6):
+            acc += kmat[i, j] * thr[j]
+        tau[i] = acc
+        d_thr[i] = (thr_cmd[i] - thr[i]) / tconst[i]
+    dyn_row(eta, nu, tau, pv, d_eta, d_nu)
+
+
+@njit(cache=True)
+def rk4_batch(
+    eta, nu, thr, thr_cmd, tau_d, kmat, tconst, pv, dt, nsub, vmax, wmax, status, lo, hi
+):
+    # pragma: no cover - compiled
+    """Advance ``n`` plants by ``dt`` with ``nsub`` classic RK4 sub-steps, in place.
+
+    Parameters
+    ----------
+    eta, nu, thr : ndarray, shape (n, 6)
+        NED pose (m, rad), body velocity (m/s, rad/s) and thrust state (N); updated in place,
+        yaw wrapped to [-pi, pi), thrust kept in ``[lo, hi]``.
+    thr_cmd : ndarray, shape (n, 6)
+        Thrust command (N), held over the step; clipped in place to ``[lo, hi]``.
+    tau_d : ndarray, shape (n, 6)
+        Disturbance generalised force in the body frame, N / N m.
+    kmat : ndarray, shape (n, 6, 6)
+        Effective thruster configuration matrix per vehicle (N or N m per N of thrust).
+    tconst : ndarray, shape (6,)
+        Thruster time constants, s.
+    pv : ndarray, shape (92,)
+        :attr:`BlueROV2Params.packed` (layout in :func:`dyn_row`).
+    dt : float
+        Step, s.
+    nsub : int
+        RK4 sub-steps per ``dt``.
+    vmax, wmax : float
+        Runaway limits on |linear velocity| (m/s) and |angular velocity| (rad/s); |pitch| above
+        1.4 rad is a runaway too.
+    status : ndarray of int64, shape (n,)
+        Output: :data:`STATUS_OK`, :data:`STATUS_NONFINITE` or :data:`STATUS_RUNAWAY` per vehicle.
+    lo, hi : ndarray, shape (n, 6)
+        Thrust bounds, N.
+
+    Returns
+    -------
+    int
+        Number of vehicles whose status is not :data:`STATUS_OK`.
+    """
+    n = eta.shape[0]
+    h = dt / nsub
+    ws = np.empty((16, 6))  # one allocation: RK4 stages and scratch
+    k_eta = ws[0:4]
+    k_nu = ws[4:8]
+    k_thr = ws[8:12]
+    e1 = ws[12]
+    n1 = ws[13]
+    t1 = ws[14]
+    tau = ws[15]
+    bad = 0
+    for i in range(n):
+        status[i] = STATUS_OK
+        for j in range(6):
+            thr_cmd[i, j] = min(max(thr_cmd[i, j], lo[i, j]), hi[i, j])
+        for _s in range(nsub):
+            _plant_deriv(
+                eta[i],
+                nu[i],
+                thr[i],
+                thr_cmd[i],
+                tau_d[i],
+                kmat[i],
+                tconst,
+                pv,
+                k_eta[0],
+                k_nu[0],
+                k_thr[0],
+                tau,
+            )
+            for stage in range(1, 4):
+                c = 0.5 * h if stage < 3 else h
+                for j in range(6):
+                    e1[j] = eta[i, j] + c * k_eta[stage - 1, j]
+                    n1[j] = nu[i, j] + c * k_nu[stage - 1, j]
+                    t1[j] = thr[i, j] + c * k_thr[stage - 1, j]
+                _plant_deriv(
+                    e1,
+                    n1,
+                    t1,
+                    thr_cmd[i],
+                    tau_d[i],
+                    kmat[i],
+                    tconst,
+                    pv,
+                    k_eta[stage],
+                    k_nu[stage],
+                    k_thr[stage],
+                    tau,
+                )
+            for j in range(6):
+                eta[i, j] += (
+                    h / 6.0 * (k_eta[0, j] + 2.0 * k_eta[1, j] + 2.0 * k_eta[2, j] + k_eta[3, j])
+                )
+                nu[i, j] += (
+                    h / 6.0 * (k_nu[0, j] + 2.0 * k_nu[1, j] + 2.0 * k_nu[2, j] + k_nu[3, j])
+                )
+                thr[i, j] += (
+                    h / 6.0 * (k_thr[0, j] + 2.0 * k_thr[1, j] + 2.0 * k_thr[2, j] + k_thr[3, j])
+                )
+        for j in range(6):  # the lag never leaves the bounds; a failed thruster is exactly 0
+            thr[i, j] = min(max(thr[i, j], lo[i, j]), hi[i, j])
+        # wrap yaw, check divergence
+        eta[i, 5] = (eta[i, 5] + math.pi) % (2.0 * math.pi) - math.pi
+        ok = True
+        for j in range(6):
+            if not (math.isfinite(eta[i, j]) and math.isfinite(nu[i, j])):
+                ok = False
+        if not ok:
+            status[i] = STATUS_NONFINITE
+            bad += 1
+            continue
+        spd = math.sqrt(nu[i, 0] ** 2 + nu[i, 1] ** 2 + nu[i, 2] ** 2)
+        rate = math.sqrt(nu[i, 3] ** 2 + nu[i, 4] ** 2 + nu[i, 5] ** 2)
+        if spd > vmax or rate > wmax or abs(eta[i, 4]) > 1.4:
+            status[i] = STATUS_RUNAWAY
+            bad += 1
+    return bad
+
+
+@njit(cache=True)
+def _clip(x, lim):  # pragma: no cover - compiled
+    return min(max(x, -lim), lim)
+
+
+@njit(cache=True)
+def pid_kernel(eta, nu, ref, integ, g, pv, dt, sat, tau):  # pragma: no cover - compiled
+    """One step of the cascaded PID (:mod:`aquachat.vehicle.control`), one vehicle.
+
+    Parameters
+    ----------
+    eta, nu : ndarray, shape (6,)
+        NED pose (m, rad) and body velocity (m/s, rad/s).
+    ref : ndarray, shape (8,)
+        NED reference ``[x, y, z (m), vx, vy, vz (m/s), psi (rad), psi_dot (rad/s)]``.
+    integ : ndarray, shape (8,)
+        Integrator state (4 position-loop x, y, z, yaw in m s / rad s, then 4 velocity-loop
+        u, v, w, r in m / rad); updated in place.
+    g : ndarray, shape (32,)
+        :meth:`PIDGains.packed`: pos_kp [0:4], pos_ki [4:8], pos_int_limit [8:12], vel_kp
+        [12:16], vel_ki [16:20], vel_int_limit [20:24], effective masses of u, v, w, r
+        [24:28] (kg, kg m^2), max_speed [28] (m/s), max_heave_speed [29] (m/s), max_yaw_rate
+        [30] (rad/s), feed-forward flag [31] (1.0 = on).
+    pv : ndarray, shape (92,)
+        :attr:`BlueROV2Params.packed` (layout in :func:`dyn_row`), for the model feed-forward.
+    dt : float
+        Control period, s.
+    sat : ndarray of bool, shape (4,)
+        Axes (x, y, z, yaw) the previous allocation could not deliver (integrators frozen).
+    tau : ndarray, shape (6,)
+        Output: demanded generalised force ``[X, Y, Z, 0, 0, N]`` in the body frame, N / N m.
+    """
+    # ref: [x, y, z, vx, vy, vz, psi, psi_dot] in NED
+    phi = eta[3]
+    th = eta[4]
+    psi = eta[5]
+    e = np.empty(4)
+    for k in range(3):
+        e[k] = ref[k] - eta[k]
+    e[3] = (ref[6] - psi + math.pi) % (2.0 * math.pi) - math.pi
+    vd_w = np.empty(4)
+    for k in range(4):
+        if not sat[k]:
+            integ[k] = _clip(integ[k] + e[k] * dt, g[8 + k])
+        ff = ref[3 + k] if k < 3 else ref[7]
+        vd_w[k] = ff + g[k] * e[k] + g[4 + k] * integ[k]
+    # speed limits
+    hs = math.hypot(vd_w[0], vd_w[1])
+    if hs > g[28]:
+        vd_w[0] *= g[28] / hs
+        vd_w[1] *= g[28] / hs
+    vd_w[2] = _clip(vd_w[2], g[29])
+    vd_w[3] = _clip(vd_w[3], g[30])
+    cphi = math.cos(phi)
+    sphi = math.sin(phi)
+    cth = math.cos(th)
+    # R^T v (R = Rz Ry Rx)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_entries(phi, th, psi)
+    nud = np.zeros(6)
+    nud[0] = r00 * vd_w[0] + r10 * vd_w[1] + r20 * vd_w[2]
+    nud[1] = r01 * vd_w[0] + r11 * vd_w[1] + r21 * vd_w[2]
+    nud[2] = r02 * vd_w[0] + r12 * vd_w[1] + r22 * vd_w[2]
+    nud[5] = (vd_w[3] * cth - sphi * nu[4]) / cphi
+    idx = (0, 1, 2, 5)
+    for k in range(6):
+        tau[k] = 0.0
+    if g[31] > 0.5:
+        zero = np.zeros(6)
+        ed = np.empty(6)
+        nd = np.empty(6)
+        dyn_row(eta, nud, zero, pv, ed, nd)
+        # tau_ff = -M nd  (M at pv[36:72])
+        for a in range(4):
+            i = idx[a]
+            acc = 0.0
+            for j in range(6):
+                acc -= pv[36 + i * 6 + j] * nd[j]
+            tau[i] = acc
+    for a in range(4):
+        i = idx[a]
+        ev = nud[i] - nu[i]
+        if not sat[a]:
+            integ[4 + a] = _clip(integ[4 + a] + ev * dt, g[20 + a])
+        tau[i] += g[24 + a] * (g[12 + a] * ev + g[16 + a] * integ[4 + a])
