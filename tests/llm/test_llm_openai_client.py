@@ -118,22 +118,40 @@ def test_timeout_after_retries() -> None:
         assert len(server.chat_requests) == 2
 
 
-def refuses_schema(body: dict) -> bool:
+def refuses_json_schema(body: dict) -> bool:
     return (body.get("response_format") or {}).get("type") == "json_schema"
 
 
-def test_schema_refused_falls_back_to_json_mode_and_remembers() -> None:
-    script = [Reply(400, "response_format json_schema is not supported", when=refuses_schema),
-              ok('{"ok": true}')]
+def refuses_any_schema(body: dict) -> bool:
+    response_format = body.get("response_format") or {}
+    return response_format.get("type") == "json_schema" or "schema" in response_format
+
+
+def test_json_schema_refused_falls_back_to_schema_in_json_mode_and_remembers() -> None:
+    script = [Reply(422, "response_format.type: input should be 'text' or 'json_object'",
+                    when=refuses_json_schema), ok('{"ok": true}')]
     with fake_openai_server(script) as server:
         client = client_for(server.base_url)
         first = client.complete(MESSAGES, schema=SCHEMA)
         second = client.complete(MESSAGES, schema=SCHEMA)
-        formats = [r.get("response_format", {}).get("type") for r in server.chat_requests]
-    assert (first.output_mode, first.attempts) == ("json", 2)
+        formats = [r.get("response_format") for r in server.chat_requests]
+    assert (first.output_mode, first.attempts) == ("schema", 2)
+    assert (second.output_mode, second.attempts) == ("schema", 1)
+    assert formats[0]["type"] == "json_schema"
+    assert formats[1] == formats[2] == {"type": "json_object", "schema": SCHEMA}
+    assert client.request_formats == ("json_object_schema", "json_object", "text")
+
+
+def test_schema_refused_falls_back_to_json_mode() -> None:
+    script = [Reply(400, "unsupported response_format", when=refuses_any_schema), ok("{}")]
+    with fake_openai_server(script) as server:
+        client = client_for(server.base_url)
+        first = client.complete(MESSAGES, schema=SCHEMA)
+        second = client.complete(MESSAGES, schema=SCHEMA)
+        assert len(server.chat_requests) == 4
+    assert (first.output_mode, first.attempts) == ("json", 3)
     assert (second.output_mode, second.attempts) == ("json", 1)
-    assert formats == ["json_schema", "json_object", "json_object"]
-    assert client.output_modes == ("json", "text")
+    assert client.request_formats == ("json_object", "text")
 
 
 def test_a_bad_request_in_every_mode_is_an_error_and_not_remembered() -> None:
@@ -141,8 +159,8 @@ def test_a_bad_request_in_every_mode_is_an_error_and_not_remembered() -> None:
         client = client_for(server.base_url)
         with pytest.raises(LLMError, match=r"rejected the request .*\(400\).*prompt too long"):
             client.complete(MESSAGES, schema=SCHEMA)
-        assert len(server.chat_requests) == 3
-    assert client.output_modes == ("schema", "json", "text")
+        assert len(server.chat_requests) == 4
+    assert client.request_formats == ("json_schema", "json_object_schema", "json_object", "text")
 
 
 def test_unknown_model_lists_what_the_server_has() -> None:

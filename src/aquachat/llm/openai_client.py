@@ -12,9 +12,11 @@ separately):
 
 The key is never logged, recorded, or put into an error message (messages from the server are
 scrubbed of it). Structured output: a JSON schema (``response_format`` ``json_schema``, strict)
-where the server takes it; if it refuses (400/422) the client falls back to JSON mode
-(``json_object``), then to plain text, and remembers that for its later calls;
-:attr:`Completion.output_mode` says which was used. Callers re-validate replies either way.
+where the server takes it; if it refuses (400/422) the client tries the schema inside JSON mode
+(``{"type": "json_object", "schema": ...}``, what ``llama_cpp.server`` takes), then plain JSON
+mode (``json_object``), then plain text, and remembers what worked for its later calls;
+:attr:`Completion.output_mode` says which was used (``schema`` for either schema form). Callers
+re-validate replies either way: some servers accept a schema and ignore it.
 
 Retries: the SDK's own are off (``max_retries=0``); this client retries 408/409/429/5xx, connection
 errors and timeouts up to ``max_retries`` times with exponential backoff (capped, with jitter from
@@ -62,7 +64,11 @@ LOCAL_PLACEHOLDER_KEY = "sk-no-key-required"
 _CONFIG_KEYS = frozenset({"base_url", "api_key", "api_key_env"})
 _RETRY_STATUSES = frozenset({408, 409, 429})
 OutputMode = Literal["schema", "json", "text"]
-_MODES: tuple[OutputMode, ...] = ("schema", "json", "text")
+RequestFormat = Literal["json_schema", "json_object_schema", "json_object", "text"]
+_FORMATS: tuple[RequestFormat, ...] = ("json_schema", "json_object_schema", "json_object", "text")
+_OUTPUT_MODE: dict[RequestFormat, OutputMode] = {
+    "json_schema": "schema", "json_object_schema": "schema", "json_object": "json",
+    "text": "text"}
 
 
 @dataclass(frozen=True)
@@ -165,13 +171,15 @@ def resolve_endpoint(environ: Mapping[str, str] | None = None) -> Endpoint:
         "(e.g. http://localhost:11434/v1 for Ollama)")
 
 
-def _response_format(mode: OutputMode, schema: Mapping[str, Any] | None,
+def _response_format(form: RequestFormat, schema: Mapping[str, Any] | None,
                      schema_name: str) -> dict[str, Any] | None:
-    if mode == "schema":
+    if form == "json_schema":
         return {"type": "json_schema",
                 "json_schema": {"name": schema_name, "schema": dict(schema or {}),
                                 "strict": True}}
-    if mode == "json":
+    if form == "json_object_schema":
+        return {"type": "json_object", "schema": dict(schema or {})}
+    if form == "json_object":
         return {"type": "json_object"}
     return None
 
@@ -213,9 +221,9 @@ class OpenAIClient:
     ----------
     spec : str
         ``"openai:<model>"``.
-    output_modes : tuple of str
-        The structured-output modes still tried, best first (shrinks when the server refuses
-        one).
+    request_formats : tuple of str
+        The ``response_format`` forms still tried, best first (``json_schema``,
+        ``json_object_schema``, ``json_object``, ``text``); shrinks when the server refuses one.
     """
 
     def __init__(
@@ -248,7 +256,7 @@ class OpenAIClient:
         self._openai = openai
         self._sdk = openai.OpenAI(api_key=self.endpoint.api_key, base_url=self.endpoint.base_url,
                                   timeout=self.timeout_s, max_retries=0)
-        self.output_modes: tuple[OutputMode, ...] = _MODES
+        self.request_formats: tuple[RequestFormat, ...] = _FORMATS
         self._max_tokens_key = "max_tokens"
 
     @property
@@ -347,7 +355,7 @@ class OpenAIClient:
     def _is_refusal(self, error: Exception) -> bool:
         return getattr(error, "status_code", None) in (400, 422)
 
-    def _request(self, messages: Sequence[Message], mode: OutputMode,
+    def _request(self, messages: Sequence[Message], form: RequestFormat,
                  schema: Mapping[str, Any] | None, schema_name: str, temperature: float,
                  seed: int | None, max_tokens: int | None) -> dict[str, Any]:
         request: dict[str, Any] = {"model": self.model,
@@ -357,7 +365,7 @@ class OpenAIClient:
             request["seed"] = int(seed)
         if max_tokens is not None:
             request[self._max_tokens_key] = int(max_tokens)
-        response_format = _response_format(mode, schema, schema_name)
+        response_format = _response_format(form, schema, schema_name)
         if response_format is not None:
             request["response_format"] = response_format
         return request
@@ -379,27 +387,29 @@ class OpenAIClient:
         ------
         LLMUnavailable, LLMModelNotFound, LLMTimeout, LLMError
         """
-        wanted: OutputMode = "schema" if schema is not None else "json" if json_mode else "text"
-        modes = [m for m in self.output_modes if _MODES.index(m) >= _MODES.index(wanted)]
+        wanted: RequestFormat = ("json_schema" if schema is not None
+                                 else "json_object" if json_mode else "text")
+        forms = [f for f in self.request_formats if _FORMATS.index(f) >= _FORMATS.index(wanted)]
         started = time.perf_counter()
         attempts = 0
         first_refusal: _SendFailed | None = None
-        for mode in modes:
-            request = self._request(messages, mode, schema, schema_name, temperature, seed,
+        for form in forms:
+            request = self._request(messages, form, schema, schema_name, temperature, seed,
                                     max_tokens)
             try:
                 response, sent = self._send_adapting(request)
             except _SendFailed as failed:
                 attempts += failed.attempts
-                if mode != "text" and self._is_refusal(failed.error):
+                if form != "text" and self._is_refusal(failed.error):
                     first_refusal = first_refusal or failed
                     continue
                 error = first_refusal.error if first_refusal is not None else failed.error
                 raise self._final_error(error, attempts) from None
             attempts += sent
-            if mode != wanted:
-                self.output_modes = _MODES[_MODES.index(mode):]
-            return self._completion(response, mode, attempts, time.perf_counter() - started)
+            if first_refusal is not None:
+                self.request_formats = _FORMATS[_FORMATS.index(form):]
+            return self._completion(response, _OUTPUT_MODE[form], attempts,
+                                    time.perf_counter() - started)
         assert first_refusal is not None
         raise self._final_error(first_refusal.error, attempts) from None
 
