@@ -7,19 +7,33 @@ units); :data:`PATH_MARGIN_M` is the margin its default RRT* settings inflate th
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
-from typing import Any, Literal
+import types
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, is_dataclass, replace
+from pathlib import Path
+from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
 
 from aquachat.guidance.rrt import RRTStarParams
+from aquachat.mission.metrics import DEFAULT_BODY_RADIUS_M
 from aquachat.vehicle.sim import CurrentModel
 
-__all__ = ["PATH_MARGIN_M", "MissionConfig"]
+__all__ = [
+    "PATH_MARGIN_M",
+    "RUN_CONFIG_KEYS",
+    "ConfigError",
+    "MissionConfig",
+    "RunConfig",
+    "dump_run_config",
+    "load_run_config",
+]
 
-PATH_MARGIN_M: float = 0.35
-"""Inflation of the cages for the ``move_to`` paths, m: the body radius (0.23 m, half the
+PATH_MARGIN_M: float = DEFAULT_BODY_RADIUS_M + 0.12
+"""Inflation of the cages for the ``move_to`` paths, m (0.35): the body radius (0.23 m, half the
 BlueROV2's length, :data:`aquachat.mission.metrics.DEFAULT_BODY_RADIUS_M`) plus 0.12 m for
-tracking errors; below the 0.4 m clearance of the closest allowed inspection point (2.9 m from the
-centre of a 2.5 m net), so every ``move_to`` goal stays reachable."""
+tracking errors; at most :data:`aquachat.world.models.MIN_STANDOFF_CLEARANCE_M`, the clearance
+every valid scenario leaves its inspection points (0.4 m in the paper's world: 2.9 m from the
+centre of a 2.5 m net), so every ``move_to`` goal stays reachable (``tests/world/test_constants.py``
+checks the order)."""
 
 
 @dataclass(frozen=True)
@@ -153,3 +167,289 @@ class MissionConfig:
         instead of 10) flown at 0.5 m/s, 5x shorter in time; everything else as the default."""
         base = cls(helix_pitch=2.5, helix_speed=0.5)
         return replace(base, **changes)
+
+    # ------------------------------------------------------------------ files
+    def to_dict(self, *, resolve_defaults: bool = False) -> dict[str, Any]:
+        """Every field as plain JSON/YAML data (nested settings as mappings, tuples as lists).
+
+        Parameters
+        ----------
+        resolve_defaults : bool
+            Write ``detector_params: None`` as the :class:`DetectorParams` it stands for (what a
+            run folder's ``config.yaml`` holds, so every threshold is on record). With False
+            (default) ``MissionConfig.from_dict(c.to_dict()) == c``.
+        """
+        doc = {f.name: _plain(getattr(self, f.name)) for f in fields(self)}
+        if resolve_defaults and self.detector_params is None:
+            from aquachat.mission.detection import DetectorParams
+
+            doc["detector_params"] = _plain(DetectorParams())
+        return doc
+
+    @classmethod
+    def from_dict(
+        cls, data: Mapping[str, Any], *, base: MissionConfig | None = None
+    ) -> MissionConfig:
+        """A config from (a part of) :meth:`to_dict`'s output; unspecified fields keep ``base``'s
+        values (default: the defaults), nested ones (``rrt``, ``current``,
+        ``detector_params``) field by field.
+
+        Raises
+        ------
+        ConfigError
+            An unknown key, a value of the wrong type, or one outside its limit; the message
+            names the field (``MissionConfig.rrt.step_size``), the value and the limit.
+        """
+        from aquachat.mission.detection import DetectorParams
+
+        hints = dict(_hints(cls))
+        hints["detector_params"] = DetectorParams | None
+        return _from_mapping(cls, data, "MissionConfig", base or cls(), hints)
+
+
+class ConfigError(ValueError):
+    """A mission or run configuration cannot be read: names the field, the value and the limit."""
+
+
+def _plain(value: Any) -> Any:
+    """Dataclasses to dicts, tuples to lists, everything else as is (JSON/YAML scalars)."""
+    if is_dataclass(value) and not isinstance(value, type):
+        return {f.name: _plain(getattr(value, f.name)) for f in fields(value)}
+    if isinstance(value, tuple | list):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _hints(cls: type) -> dict[str, Any]:
+    return get_type_hints(cls)
+
+
+def _nested_class(hint: Any) -> type | None:
+    """The dataclass a field holds (``X`` or ``X | None``), else None."""
+    if get_origin(hint) in (Union, types.UnionType):
+        inner = [a for a in get_args(hint) if a is not type(None)]
+        hint = inner[0] if len(inner) == 1 else None
+    return hint if isinstance(hint, type) and is_dataclass(hint) else None
+
+
+def _scalar(value: Any, hint: Any, where: str) -> Any:
+    """``value`` checked against a field's type hint (numbers, bools, strings, literals,
+    optionals, fixed tuples); ints are accepted for floats."""
+    origin = get_origin(hint)
+    if origin in (Union, types.UnionType):
+        args = get_args(hint)
+        if value is None and type(None) in args:
+            return None
+        inner = [a for a in args if a is not type(None)]
+        if len(inner) == 1:
+            return _scalar(value, inner[0], where)
+        raise ConfigError(f"{where}: unsupported type {hint!r}")  # pragma: no cover
+    if origin is Literal:
+        allowed = get_args(hint)
+        if value not in allowed:
+            choices = ", ".join(map(repr, allowed))
+            raise ConfigError(f"{where} = {value!r}: must be one of {choices}")
+        return value
+    if origin is tuple:
+        args = get_args(hint)
+        if not isinstance(value, list | tuple) or len(value) != len(args):
+            raise ConfigError(f"{where} = {value!r}: must be a list of {len(args)} values")
+        return tuple(_scalar(v, a, f"{where}[{k}]") for k, (v, a) in enumerate(zip(value, args,
+                                                                                  strict=True)))
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where} = {value!r}: must be true or false")
+        return value
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{where} = {value!r}: must be an integer")
+        return value
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(f"{where} = {value!r}: must be a number")
+        return float(value)
+    if hint is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{where} = {value!r}: must be a string")
+        return value
+    if isinstance(hint, type) and is_dataclass(hint):
+        raise ConfigError(f"{where} = {value!r}: must be a mapping of its fields")
+    raise ConfigError(f"{where}: unsupported type {hint!r}")  # pragma: no cover
+
+
+def _from_mapping(
+    cls: type, data: Any, where: str, base: Any, hints: Mapping[str, Any] | None = None
+) -> Any:
+    """A ``cls`` dataclass: ``base`` (or the defaults) with the fields ``data`` gives."""
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{where} = {data!r}: must be a mapping of its fields")
+    hints = hints if hints is not None else _hints(cls)
+    known = [f.name for f in fields(cls) if f.init]
+    changes: dict[str, Any] = {}
+    for key, value in data.items():
+        if key not in known:
+            raise ConfigError(f"{where}: unknown key {key!r} (known: {', '.join(known)})")
+        nested = _nested_class(hints[key])
+        if nested is not None and isinstance(value, Mapping):
+            inner_base = getattr(base, key, None) if base is not None else None
+            changes[key] = _from_mapping(nested, value, f"{where}.{key}", inner_base)
+        else:
+            changes[key] = _scalar(value, hints[key], f"{where}.{key}")
+    try:
+        return replace(base, **changes) if base is not None else cls(**changes)
+    except (TypeError, ValueError) as err:
+        raise ConfigError(str(err) if where == cls.__name__ else f"{where}: {err}") from None
+
+
+# ---------------------------------------------------------------------------- run configuration
+RUN_CONFIG_KEYS: tuple[str, ...] = (
+    "aquachat_version", "seed", "faults", "instruction", "approach", "intent", "mission",
+)
+"""Top-level keys of a run's ``config.yaml`` (:meth:`RunConfig.to_dict`)."""
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Everything besides the world and the plan that a mission run depends on: what a run
+    folder's ``config.yaml`` holds and ``aquachat rerun`` reads back.
+
+    Attributes
+    ----------
+    mission : MissionConfig
+        The executor's settings.
+    seed : int
+        Seed of the run's ``numpy.random.default_rng`` (>= 0).
+    faults : tuple of FaultSpec
+        Faults injected during the run (those the scenario declares are not repeated here).
+    instruction : str or None
+        The operator's instruction, when the plan was made from one.
+    approach : str or None
+        The planning approach that made the plan (``"exact"``, ...), None for a given plan.
+    intent : MissionIntent or None
+        What the mission had to do (None: inspect every cage).
+    aquachat_version : str or None
+        The version that wrote the file (None when built in memory; :meth:`to_dict` always
+        writes the running version).
+    """
+
+    mission: MissionConfig = field(default_factory=MissionConfig)
+    seed: int = 0
+    faults: tuple[Any, ...] = ()
+    instruction: str | None = None
+    approach: str | None = None
+    intent: Any = None
+    aquachat_version: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for ``config.yaml``: the keys :data:`RUN_CONFIG_KEYS`, every
+        :class:`MissionConfig` field under ``mission`` (detector defaults resolved)."""
+        from aquachat import __version__
+
+        return {
+            "aquachat_version": __version__,
+            "seed": self.seed,
+            "faults": [_plain(f) for f in self.faults],
+            "instruction": self.instruction,
+            "approach": self.approach,
+            "intent": None if self.intent is None else self.intent.model_dump(mode="json"),
+            "mission": self.mission.to_dict(resolve_defaults=True),
+        }
+
+    @classmethod
+    def from_dict(
+        cls, data: Mapping[str, Any], *, base_mission: MissionConfig | None = None
+    ) -> RunConfig:
+        """A run configuration from (a part of) :meth:`to_dict`'s output; unspecified keys
+        default (``mission`` fields onto ``base_mission``, default :class:`MissionConfig`).
+
+        Raises
+        ------
+        ConfigError
+            Unknown keys, bad values (the message names the key, the value and the limit).
+        """
+        if not isinstance(data, Mapping):
+            raise ConfigError(f"config = {data!r:.80}: must be a mapping of {RUN_CONFIG_KEYS}")
+        for key in data:
+            if key not in RUN_CONFIG_KEYS:
+                hint = (" (MissionConfig fields go under 'mission:')"
+                        if key in {f.name for f in fields(MissionConfig)} else "")
+                raise ConfigError(f"config: unknown key {key!r}{hint} "
+                                  f"(known: {', '.join(RUN_CONFIG_KEYS)})")
+        mission = MissionConfig.from_dict(data.get("mission") or {}, base=base_mission)
+        seed = data.get("seed", 0)
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ConfigError(f"config.seed = {seed!r}: must be an integer >= 0")
+        for key in ("instruction", "approach", "aquachat_version"):
+            v = data.get(key)
+            if v is not None and not isinstance(v, str):
+                raise ConfigError(f"config.{key} = {v!r}: must be a string or null")
+        return cls(mission=mission, seed=seed, faults=_faults_from(data.get("faults") or ()),
+                   instruction=data.get("instruction"), approach=data.get("approach"),
+                   intent=_intent_from(data.get("intent")),
+                   aquachat_version=data.get("aquachat_version"))
+
+
+def _faults_from(items: Any) -> tuple[Any, ...]:
+    """Faults from a list of grammar strings (``ROV2:T2@120s``) or :class:`FaultSpec` mappings."""
+    from aquachat.mission.faults import FaultSpec, FaultSpecError, parse_fault
+
+    if not isinstance(items, list | tuple):
+        raise ConfigError(f"config.faults = {items!r}: must be a list")
+    out = []
+    for k, item in enumerate(items):
+        where = f"config.faults[{k}]"
+        try:
+            if isinstance(item, str):
+                out.append(parse_fault(item))
+            else:
+                hints = {"rov": str, "thruster": int, "at_s": float, "health": float,
+                         "known": bool}
+                out.append(_from_mapping(FaultSpec, item, where, None, hints))
+        except FaultSpecError as err:
+            raise ConfigError(f"{where}: {err}") from None
+    return tuple(out)
+
+
+def _intent_from(data: Any) -> Any:
+    if data is None:
+        return None
+    from pydantic import ValidationError
+
+    from aquachat.planning.intent import MissionIntent
+
+    try:
+        return MissionIntent.model_validate(data)
+    except ValidationError as err:
+        problems = "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in err.errors())
+        raise ConfigError(f"config.intent: {problems}") from None
+
+
+def dump_run_config(config: RunConfig) -> str:
+    """``config.yaml`` text of a run configuration (YAML, keys in :data:`RUN_CONFIG_KEYS` order;
+    floats written exactly)."""
+    import yaml
+
+    return yaml.safe_dump(config.to_dict(), sort_keys=False, allow_unicode=True)
+
+
+def load_run_config(path: str | Path, *, base_mission: MissionConfig | None = None) -> RunConfig:
+    """Read a ``config.yaml`` (complete, or partial: unspecified keys default).
+
+    Raises
+    ------
+    ConfigError
+        The file cannot be read, is not YAML, or holds an unknown key or a bad value.
+    """
+    import yaml
+
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        reason = getattr(err, "strerror", None) or err
+        raise ConfigError(f"cannot read config file {p}: {reason}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        raise ConfigError(f"config file {p} is not YAML: {err}") from None
+    return RunConfig.from_dict(data if data is not None else {}, base_mission=base_mission)

@@ -7,6 +7,10 @@ Layout
     RUN_DIR/
       scenario.yaml      the world as run (aquachat.world.dump_scenario), written first
       plan.json          the plan as run (the paper's JSON: {rov: {Plan, BatteryStatus, ...}})
+      config.yaml        what else the run depends on (when the recorder is given it): seed,
+                         faults, instruction, approach, intent, every MissionConfig field and the
+                         package version (aquachat.mission.config.RunConfig); ``aquachat rerun``
+                         reproduces the run from scenario.yaml, plan.json and config.yaml
       events.jsonl       one JSON object per line: {"t": s, "rov": id | null, "kind": "...", ...};
                          flushed after every event
       timeseries/<ROV>/part-00000.parquet, part-00001.parquet, ...
@@ -16,8 +20,8 @@ Layout
       summary.json       {"complete": false, ...} from the start (rewritten after every part),
                          {"complete": true, ...} from close(); always written atomically
 
-A run that is killed keeps scenario.yaml, plan.json, every event written so far (a torn last
-line is skipped by the reader), every complete part, and a provisional summary.json.
+A run that is killed keeps scenario.yaml, plan.json, config.yaml, every event written so far (a
+torn last line is skipped by the reader), every complete part, and a provisional summary.json.
 
 Time-series columns
 -------------------
@@ -47,6 +51,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
+import yaml
 from numpy.typing import NDArray
 
 from aquachat import __version__
@@ -147,6 +152,7 @@ _SUMMARY = "summary.json"
 _EVENTS = "events.jsonl"
 _SCENARIO = "scenario.yaml"
 _PLAN = "plan.json"
+_CONFIG = "config.yaml"
 _TS = "timeseries"
 
 
@@ -241,6 +247,10 @@ class RunRecorder:
     durable : bool
         ``fsync`` every file before it becomes visible (survives an OS crash, slower); a killed
         process keeps everything flushed either way.
+    run_config : mapping, optional
+        Written as ``config.yaml`` with the scenario and the plan (e.g.
+        :meth:`aquachat.mission.config.RunConfig.to_dict`); its ``seed`` is also recorded in
+        every ``summary.json``.
 
     Use as a context manager: leaving the block by an exception flushes what was buffered and
     writes ``summary.json`` with ``complete: false`` and the error.
@@ -255,6 +265,7 @@ class RunRecorder:
         chunk_rows: int = 5000,
         *,
         durable: bool = False,
+        run_config: Mapping[str, Any] | None = None,
     ) -> None:
         if int(chunk_rows) != chunk_rows or chunk_rows < 1:
             raise ValueError(f"chunk_rows = {chunk_rows!r} must be an integer >= 1")
@@ -274,6 +285,8 @@ class RunRecorder:
         if not isinstance(plan_doc, dict):
             raise TypeError(f"plan must be a Plan or a mapping, got {type(plan).__name__}")
         self.plan_rovs = tuple(plan_doc)
+        config_doc = None if run_config is None else to_json_value(dict(run_config))
+        self.seed = None if config_doc is None else config_doc.get("seed")
         self._t0_wall = time.monotonic()
         self.started_utc = _utc_now()
         self._buffers: dict[str, list[dict[str, NDArray[Any]]]] = {}
@@ -290,6 +303,9 @@ class RunRecorder:
             self.run_dir / _SCENARIO, dump_scenario(scenario, "yaml").encode(), self.durable
         )
         _atomic_write(self.run_dir / _PLAN, (_dumps(plan_doc, 2) + "\n").encode(), self.durable)
+        if config_doc is not None:
+            text = yaml.safe_dump(config_doc, sort_keys=False, allow_unicode=True)
+            _atomic_write(self.run_dir / _CONFIG, text.encode(), self.durable)
         self._events = open(self.run_dir / _EVENTS, "a", encoding="utf-8")
         self._write_summary({})
 
@@ -332,6 +348,7 @@ class RunRecorder:
             "aquachat_version": __version__,
             "scenario_id": self.scenario.id,
             "scenario_version": self.scenario.version,
+            "seed": self.seed,
             "started_utc": self.started_utc,
             "updated_utc": _utc_now(),
             "wall_time_s": self.wall_time_s,
@@ -582,6 +599,9 @@ class RunRecord:
     events_truncated : bool
         The last line of events.jsonl was torn (the run was killed while writing it) and is
         skipped.
+    config : dict or None
+        config.yaml as decoded YAML (:class:`aquachat.mission.config.RunConfig` reads it), None
+        when absent (a folder written without ``run_config``).
     """
 
     run_dir: Path
@@ -590,6 +610,7 @@ class RunRecord:
     events: tuple[dict[str, Any], ...]
     summary: dict[str, Any] | None
     events_truncated: bool = False
+    config: dict[str, Any] | None = None
 
     @property
     def complete(self) -> bool:
@@ -680,7 +701,8 @@ def read_run(run_dir: str | os.PathLike[str]) -> RunRecord:
     FileNotFoundError
         When the folder or its scenario.yaml / plan.json is missing.
     ValueError
-        When an event line other than a torn last one is not valid JSON, or summary.json is not.
+        When an event line other than a torn last one is not valid JSON, summary.json is not,
+        or config.yaml is not YAML.
     """
     d = Path(run_dir)
     if not d.is_dir():
@@ -697,4 +719,10 @@ def read_run(run_dir: str | os.PathLike[str]) -> RunRecord:
             summary = json.loads((d / _SUMMARY).read_text(encoding="utf-8"))
         except json.JSONDecodeError as err:
             raise ValueError(f"{str(d / _SUMMARY)!r} is not valid JSON: {err}") from None
-    return RunRecord(d, scenario, plan, events, summary, torn)
+    config: dict[str, Any] | None = None
+    if (d / _CONFIG).exists():
+        try:
+            config = yaml.safe_load((d / _CONFIG).read_text(encoding="utf-8"))
+        except yaml.YAMLError as err:
+            raise ValueError(f"{str(d / _CONFIG)!r} is not valid YAML: {err}") from None
+    return RunRecord(d, scenario, plan, events, summary, torn, config)

@@ -1,4 +1,4 @@
-"""``aquachat bench ...`` sub-commands."""
+"""``aquachat bench control`` and ``aquachat bench cases``: the paper's experiments."""
 
 from __future__ import annotations
 

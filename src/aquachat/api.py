@@ -1,0 +1,686 @@
+"""The Python API: scenario, instruction -> verified plan -> simulated mission -> run folder.
+
+A notebook, a script and the ``aquachat`` command line use the same five calls::
+
+    import aquachat
+
+    world = aquachat.load_scenario("paper-w0")
+    r = aquachat.plan("Inspect all fish nets", world)          # PlanResult, validated
+    report = aquachat.validate(r.plan, world)                  # ValidationReport
+    m = aquachat.simulate(r.plan, world, seed=1, config=aquachat.MissionConfig.quick())
+    m.save("runs/demo")                                        # the CLI's run folder
+    aquachat.rerun("runs/demo", "runs/demo-again")             # the same run, bit for bit
+
+Errors are exceptions derived from :class:`AquachatError`; their messages are the ones the CLI
+prints after ``error:``, and ``exit_code`` is the CLI's exit status (2 refused or bad input, 3
+internal error). Where a message concerns an argument that the CLI spells as an option (``faults``
+is ``--fault``, ``out`` is ``--out``, ``config`` is ``--config``), ``param`` names the argument and
+``detail`` is the text after it; the CLI prints its option name in its place.
+
+Heavy modules (the planner, the simulator, numba, pyarrow, the figures) are imported when a call
+needs them, so ``import aquachat`` stays fast.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from aquachat.approaches.base import PlanResult
+    from aquachat.mission.config import MissionConfig, RunConfig
+    from aquachat.mission.executor import MissionResult
+    from aquachat.mission.faults import FaultSpec
+    from aquachat.planning.intent import MissionIntent
+    from aquachat.planning.plan import Plan
+    from aquachat.planning.validator import ValidationReport
+    from aquachat.world.models import Scenario
+
+__all__ = [
+    "EXIT_INTERNAL",
+    "EXIT_REFUSED",
+    "AquachatError",
+    "InputError",
+    "InstructionRefused",
+    "InternalError",
+    "MissionInfeasible",
+    "MissionRun",
+    "PlanRejected",
+    "SavedRun",
+    "VOLATILE_SUMMARY_KEYS",
+    "check_faults",
+    "interpret_instruction",
+    "load_scenario",
+    "plan",
+    "read_config",
+    "read_plan_file",
+    "rerun",
+    "simulate",
+    "summary_differences",
+    "validate",
+]
+
+EXIT_REFUSED = 2
+"""Exit status of the CLI for refused or bad input."""
+EXIT_INTERNAL = 3
+"""Exit status of the CLI for an internal error (never expected)."""
+
+PlanLike = Any
+"""A plan: :class:`~aquachat.planning.plan.Plan`, a :class:`PlanResult` (its plan), the paper's
+JSON document as a mapping or as text (``str``/``bytes``), or a file (``os.PathLike``)."""
+ScenarioLike = Any
+"""A world: a :class:`~aquachat.world.models.Scenario`, a built-in id (``"paper-w0"``, optionally
+``@version``), a YAML/JSON file, or None for ``paper-w0``."""
+ProgressCallback = Callable[[float, float], None]
+
+
+# ------------------------------------------------------------------------------------ errors
+class AquachatError(Exception):
+    """Base of the API's errors. ``exit_code`` is the CLI's exit status for it."""
+
+    exit_code: int = EXIT_REFUSED
+
+    def __init__(self, message: str, *, param: str | None = None) -> None:
+        super().__init__(message)
+        self.param = param
+
+    @property
+    def detail(self) -> str:
+        """The message without its leading ``<param>: ``."""
+        text = str(self)
+        prefix = f"{self.param}: "
+        return text[len(prefix):] if self.param and text.startswith(prefix) else text
+
+
+class InputError(AquachatError, ValueError):
+    """Bad input: an unreadable or invalid scenario, plan or config file, a malformed fault, an
+    unknown approach, a run folder that exists (CLI exit 2)."""
+
+
+class InstructionRefused(InputError):
+    """The instruction cannot be turned into an intent; ``reason`` says why (CLI exit 2)."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(f"instruction refused: {reason}")
+        self.reason = reason
+
+
+class MissionInfeasible(InputError):
+    """No plan passes the hard rules for the world and the intent (CLI exit 2)."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(f"mission infeasible: {reason}")
+        self.reason = reason
+
+
+class PlanRejected(InputError):
+    """A plan given to :func:`simulate` does not pass the validator; ``report`` holds the
+    findings (CLI exit 2, the findings on stderr)."""
+
+    def __init__(self, report: ValidationReport) -> None:
+        super().__init__("plan refused by the validator")
+        self.report = report
+
+
+class InternalError(AquachatError, RuntimeError):
+    """A planner that must only emit valid plans produced one the validator rejects (CLI exit 3);
+    ``report`` holds the findings."""
+
+    exit_code = EXIT_INTERNAL
+
+    def __init__(self, message: str, report: ValidationReport | None = None) -> None:
+        super().__init__(message)
+        self.report = report
+
+
+# ------------------------------------------------------------------------------------ inputs
+def load_scenario(ref: ScenarioLike = None) -> Scenario:
+    """A world from a built-in id, a YAML/JSON file, or a :class:`Scenario` (returned as is).
+
+    Parameters
+    ----------
+    ref : str, os.PathLike, Scenario or None
+        None gives ``paper-w0``.
+
+    Raises
+    ------
+    InputError
+        Unknown id, missing or invalid file (the message names field, value and rule).
+    """
+    from aquachat.world import Scenario, ScenarioError, resolve_scenario
+
+    if isinstance(ref, Scenario):
+        return ref
+    try:
+        return resolve_scenario(None if ref is None else os.fspath(ref))
+    except ScenarioError as err:
+        raise InputError(str(err)) from err
+
+
+def read_plan_file(path: str | os.PathLike[str]) -> str:
+    """The UTF-8 text of a plan file.
+
+    Raises
+    ------
+    InputError
+        ``cannot read plan file <path>: <reason>``.
+    """
+    p = Path(path)
+    try:
+        return p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        reason = getattr(err, "strerror", None) or err
+        raise InputError(f"cannot read plan file {p}: {reason}") from err
+
+
+def interpret_instruction(instruction: str, scenario: ScenarioLike = None) -> MissionIntent:
+    """The intent the rule-based interpreter reads from an instruction.
+
+    Raises
+    ------
+    InstructionRefused
+        ``instruction refused: <reason>`` (the reason names the words and what the world lacks).
+    """
+    from aquachat.planning.intent import IntentError
+    from aquachat.planning.interpret import interpret
+
+    world = load_scenario(scenario)
+    try:
+        return interpret(instruction, world)
+    except IntentError as err:
+        raise InstructionRefused(err.reason) from err
+
+
+def check_faults(faults: Sequence[FaultSpec | str], scenario: ScenarioLike = None
+                 ) -> tuple[FaultSpec, ...]:
+    """Faults (:class:`~aquachat.mission.faults.FaultSpec` or ``ROV2:T2@120s`` strings) checked
+    against the world, sorted by onset.
+
+    Raises
+    ------
+    InputError
+        ``faults: <problem>`` (``param="faults"``; the CLI says ``--fault``).
+    """
+    from aquachat.mission.faults import FaultSpecError, parse_fault
+    from aquachat.mission.faults import check_faults as _check
+
+    world = load_scenario(scenario)
+    try:
+        specs = [parse_fault(f) if isinstance(f, str) else f for f in faults]
+        return _check(specs, world)
+    except FaultSpecError as err:
+        raise InputError(f"faults: {err}", param="faults") from err
+
+
+def _plan_document(plan: PlanLike) -> tuple[Any, MissionIntent | None]:
+    """What :func:`validate_plan` reads, and the intent a :class:`PlanResult` carries."""
+    from aquachat.approaches.base import PlanResult
+
+    if isinstance(plan, PlanResult):
+        if plan.plan is None:
+            raise InputError(f"plan: the {plan.approach} approach produced no plan")
+        return plan.plan, plan.intent
+    if isinstance(plan, os.PathLike):
+        return read_plan_file(plan), None
+    return plan, None
+
+
+def _intent_for(world: Scenario, intent: MissionIntent | None, instruction: str | None,
+                carried: MissionIntent | None) -> MissionIntent | None:
+    if intent is not None:
+        return intent
+    if instruction is not None:
+        return interpret_instruction(instruction, world)
+    return carried
+
+
+# ------------------------------------------------------------------------------------ planning
+def plan(
+    instruction: str,
+    scenario: ScenarioLike = None,
+    *,
+    approach: str = "exact",
+    llm: str | None = None,
+    time_limit_s: float = 10.0,
+    **options: Any,
+) -> PlanResult:
+    """Turn an instruction into a validated plan.
+
+    Parameters
+    ----------
+    instruction : str
+        The operator's instruction, e.g. ``"Inspect all fish nets"``.
+    scenario : Scenario, id, file or None
+        The world (None: ``paper-w0``).
+    approach : str
+        A key of :data:`aquachat.approaches.APPROACHES` (``"exact"``: rule-based interpreter
+        and exact planner, offline).
+    llm : str, optional
+        Model client spec for the language-model approaches (``"openai:gpt-4o"``,
+        ``"local:PATH"``, ``"replay:FILE"``); made with :func:`aquachat.llm.make_client`
+        (``transcript=`` in ``options`` goes to it).
+    time_limit_s : float
+        Exact planner time limit, s.
+    **options
+        Passed to the approach (e.g. ``intent=`` to plan a given intent).
+
+    Returns
+    -------
+    PlanResult
+        ``result.plan``, ``result.report`` (the validator's), ``result.intent``,
+        ``result.exact`` (bound and gap of the exact planner).
+
+    Raises
+    ------
+    InstructionRefused, MissionInfeasible, InputError, InternalError
+    """
+    from aquachat.approaches import ApproachError, PlannerInternalError, plan_instruction
+    from aquachat.planning.exact import InfeasibleMission
+    from aquachat.planning.intent import IntentError
+
+    world = load_scenario(scenario)
+    if llm is not None:
+        from aquachat.llm import make_client
+
+        try:
+            options["client"] = make_client(llm, transcript=options.pop("transcript", None))
+        except ValueError as err:
+            raise InputError(f"llm: {err}", param="llm") from err
+    try:
+        return plan_instruction(instruction, world, approach, time_limit_s=time_limit_s,
+                                **options)
+    except IntentError as err:
+        raise InstructionRefused(err.reason) from err
+    except InfeasibleMission as err:
+        raise MissionInfeasible(str(err)) from err
+    except PlannerInternalError as err:
+        raise InternalError(str(err), err.report) from err
+    except ApproachError as err:
+        raise InputError(str(err), param="approach") from err
+
+
+def validate(
+    plan: PlanLike,
+    scenario: ScenarioLike = None,
+    *,
+    instruction: str | None = None,
+    intent: MissionIntent | None = None,
+) -> ValidationReport:
+    """Check a plan against the rules (RULES.md sections 3-4); never raises for a bad plan.
+
+    Parameters
+    ----------
+    plan : Plan, PlanResult, mapping, str, bytes or os.PathLike
+        A ``str`` is the document's text; a file is given as a :class:`pathlib.Path`.
+    scenario : Scenario, id, file or None
+    instruction : str, optional
+        Check the task rule against this instruction (read by the rule-based interpreter).
+    intent : MissionIntent, optional
+        Or against this intent. Default: a :class:`PlanResult`'s intent, else inspect all.
+
+    Raises
+    ------
+    InputError
+        Unreadable scenario or plan file.
+    InstructionRefused
+        The instruction cannot be read.
+    """
+    from aquachat.planning.validator import validate_plan
+
+    world = load_scenario(scenario)
+    doc, carried = _plan_document(plan)
+    return validate_plan(doc, world, _intent_for(world, intent, instruction, carried))
+
+
+# ------------------------------------------------------------------------------------ missions
+class _Tape:
+    """A recorder that keeps every ``event`` and ``append`` call of a run, in order (for
+    :meth:`MissionRun.save`), and forwards them to a live recorder when there is one."""
+
+    def __init__(self, live: Any = None) -> None:
+        self.live = live
+        self.calls: list[tuple[str, tuple[Any, ...], dict[str, Any]]] = []
+
+    def event(self, t: float, rov: str | None, kind: str, **data: Any) -> None:
+        from aquachat.mission.records import to_json_value
+
+        self.calls.append(("event", (t, rov, kind), to_json_value(data)))
+        if self.live is not None:
+            self.live.event(t, rov, kind, **data)
+
+    def append(self, rov: str, **columns: Any) -> None:
+        import numpy as np
+
+        self.calls.append(("append", (rov,), {c: np.array(v, copy=True)
+                                              for c, v in columns.items()}))
+        if self.live is not None:
+            self.live.append(rov, **columns)
+
+    def replay(self, recorder: Any) -> None:
+        for method, args, kwargs in self.calls:
+            getattr(recorder, method)(*args, **kwargs)
+
+
+@dataclass(frozen=True)
+class SavedRun:
+    """Where :meth:`MissionRun.save` wrote a run, and what it could not write (a figure that
+    failed does not hide the mission's result)."""
+
+    folder: Path
+    notes: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True, eq=False)
+class MissionRun:
+    """A simulated mission and everything needed to write (and rerun) its run folder.
+
+    Why not ``MissionResult.save``: the run folder holds figures and a report, drawn by
+    :mod:`aquachat.viz`, which reads run records from :mod:`aquachat.mission.records`; a
+    ``save`` on the mission's own result would make ``mission`` import ``viz`` and the two
+    packages depend on each other. This API-level object holds the mission's
+    :class:`~aquachat.mission.executor.MissionResult` with the inputs of the run and writes the
+    folder through both layers.
+
+    Attributes
+    ----------
+    result : MissionResult
+        What the executor returned (per-ROV outcomes, events, replans, metrics).
+    scenario : Scenario
+    plan : Plan
+        The plan as flown at the start.
+    run_config : RunConfig
+        Seed, faults, instruction, approach, intent and :class:`MissionConfig` of the run (what
+        ``config.yaml`` holds).
+    recorded_to : Path or None
+        The folder the run was recorded into as it ran (``simulate(..., out=...)``).
+    """
+
+    result: MissionResult
+    scenario: Scenario
+    plan: Plan
+    run_config: RunConfig
+    recorded_to: Path | None = None
+    _tape: _Tape = field(default_factory=_Tape, repr=False)
+
+    @property
+    def success(self) -> bool:
+        """Every cage of the intent inspected, every ROV docked, no net touched."""
+        return self.result.success
+
+    @property
+    def failure(self) -> str | None:
+        """Why the mission failed, None when it succeeded."""
+        return self.result.failure
+
+    @property
+    def config(self) -> MissionConfig:
+        """The executor settings of the run."""
+        return self.run_config.mission
+
+    @property
+    def seed(self) -> int:
+        """Seed of the run's random generator."""
+        return self.run_config.seed
+
+    @property
+    def faults(self) -> tuple[FaultSpec, ...]:
+        """Faults injected during the run."""
+        return self.run_config.faults
+
+    def summary(self) -> dict[str, Any]:
+        """The ``summary.json`` content of the run (without the recorder's bookkeeping)."""
+        from aquachat.mission import mission_summary
+
+        return mission_summary(self.result)
+
+    def save(self, folder: str | os.PathLike[str], *, figures: bool = True) -> SavedRun:
+        """Write the run folder: scenario.yaml, plan.json, config.yaml, events.jsonl, Parquet
+        time series, summary.json and (``figures``) figures/, report.html, report.md.
+
+        The folder is the one the CLI writes for the same run. A run recorded as it ran
+        (``recorded_to``) gets only its figures and report when saved to that folder.
+
+        Raises
+        ------
+        InputError
+            ``out: <reason>`` when the folder exists and is not empty, or cannot be written.
+        """
+        target = Path(folder)
+        if self.recorded_to is None or target.resolve() != self.recorded_to.resolve():
+            self._write_record(target)
+        notes = _write_figures(target) if figures else []
+        return SavedRun(target, tuple(notes))
+
+    def _write_record(self, target: Path) -> None:
+        from aquachat.mission.records import RunRecorder
+
+        rec = _open_recorder(target, self.scenario, self.plan, self.run_config)
+        assert isinstance(rec, RunRecorder)
+        with rec:
+            self._tape.replay(rec)
+            summary = self.summary()
+            summary.setdefault("wall_time_s", self.result.wall_time_s)
+            rec.close(summary)
+
+
+def _open_recorder(target: Path, world: Scenario, plan: Plan, run_config: RunConfig) -> Any:
+    from aquachat.mission.records import RunRecorder
+
+    try:
+        return RunRecorder(target, world, plan, run_config=run_config.to_dict())
+    except (FileExistsError, OSError) as err:
+        raise InputError(f"out: {err}", param="out") from err
+
+
+def _write_figures(run_dir: Path) -> list[str]:
+    """Figures and reports into a run folder; returns notes on what failed."""
+    from aquachat.viz.mission import write_mission_figures
+    from aquachat.viz.report import write_report, write_report_markdown
+
+    notes: list[str] = []
+    for what, write in (("figures", write_mission_figures), ("report", write_report),
+                        ("markdown report", write_report_markdown)):
+        try:
+            write(run_dir)
+        except Exception as err:  # a figure must not hide the mission's result
+            notes.append(f"{what} failed: {type(err).__name__}: {err}")
+    return notes
+
+
+def simulate(
+    plan: PlanLike,
+    scenario: ScenarioLike = None,
+    *,
+    faults: Sequence[FaultSpec | str] = (),
+    config: MissionConfig | None = None,
+    seed: int = 0,
+    intent: MissionIntent | None = None,
+    instruction: str | None = None,
+    approach: str | None = None,
+    progress: ProgressCallback | None = None,
+    out: str | os.PathLike[str] | None = None,
+) -> MissionRun:
+    """Fly a validated plan with every ROV at once in the simulator.
+
+    Parameters
+    ----------
+    plan : Plan, PlanResult, mapping, str, bytes or os.PathLike
+        The plan (a :class:`PlanResult` also gives its intent, instruction and approach).
+    scenario : Scenario, id, file or None
+    faults : sequence of FaultSpec or str
+        Thruster faults injected during the run (``"ROV2:T2@120s"``; onset in simulated s).
+    config : MissionConfig, optional
+        Executor settings (default :class:`MissionConfig`; ``MissionConfig.quick()`` for demos).
+    seed : int
+        Seed of ``numpy.random.default_rng``, the run's only source of randomness.
+    intent, instruction : optional
+        What the mission must do (default: the :class:`PlanResult`'s intent, else inspect all).
+    approach : str, optional
+        Recorded in ``config.yaml`` (default: the :class:`PlanResult`'s approach).
+    progress : callable(sim_t, total_estimate), optional
+        Called about once per simulated second.
+    out : path, optional
+        Record the run into this folder *as it runs* (crash-safe, as the CLI does); without
+        it the run is kept in memory until :meth:`MissionRun.save`.
+
+    Returns
+    -------
+    MissionRun
+        ``.result`` (the executor's :class:`MissionResult`), ``.success``, ``.save(folder)``.
+        A mission that ran but failed is a result, not an exception.
+
+    Raises
+    ------
+    PlanRejected
+        The validator rejects the plan.
+    InputError
+        Bad scenario, plan file, fault, seed, or ``out`` folder; a ``move_to`` point outside the
+        workspace or inside a cage.
+    """
+    from aquachat.approaches.base import PlanResult
+    from aquachat.mission.config import MissionConfig, RunConfig
+    from aquachat.planning.grammar import read_plan
+    from aquachat.planning.plan import Plan
+    from aquachat.planning.validator import validate_plan
+
+    world = load_scenario(scenario)
+    specs = check_faults(faults, world)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise InputError(f"seed: value {seed!r} must be an integer >= 0", param="seed")
+    doc, carried = _plan_document(plan)
+    mission_intent = _intent_for(world, intent, instruction, carried)
+    report = validate_plan(doc, world, mission_intent)
+    if not report.valid:
+        raise PlanRejected(report)
+    flown = doc if isinstance(doc, Plan) else read_plan(doc).plan
+    if isinstance(plan, PlanResult):
+        approach = approach if approach is not None else plan.approach
+    if instruction is None and mission_intent is not None and mission_intent.text:
+        instruction = mission_intent.text
+    run_config = RunConfig(mission=config if config is not None else MissionConfig(), seed=seed,
+                           faults=specs, instruction=instruction, approach=approach,
+                           intent=mission_intent)
+    return _fly(world, flown, run_config, progress, None if out is None else Path(out))
+
+
+def _fly(world: Scenario, flown: Plan, run_config: RunConfig,
+         progress: ProgressCallback | None, out: Path | None) -> MissionRun:
+    """Run the executor under a tape (and a live recorder into ``out``)."""
+    import numpy as np
+
+    from aquachat.mission import MissionError, PlanRefused, mission_summary, run_mission
+
+    live = None if out is None else _open_recorder(out, world, flown, run_config)
+    tape = _Tape(live)
+    try:
+        result = run_mission(world, flown, intent=run_config.intent, faults=run_config.faults,
+                             rng=np.random.default_rng(run_config.seed),
+                             config=run_config.mission, recorder=tape, progress=progress)
+    except PlanRefused as err:
+        if live is not None:
+            live.abort(err)
+        raise PlanRejected(err.report) from err  # type: ignore[arg-type]
+    except MissionError as err:
+        if live is not None:
+            live.abort(err)
+        raise InputError(str(err)) from err
+    except BaseException as err:
+        if live is not None:
+            live.abort(err)
+        raise
+    if live is not None:
+        live.close(mission_summary(result))
+    return MissionRun(result, world, flown, run_config, out, tape)
+
+
+def rerun(
+    run_dir: str | os.PathLike[str],
+    out: str | os.PathLike[str] | None = None,
+    *,
+    progress: ProgressCallback | None = None,
+) -> MissionRun:
+    """Run a recorded mission again from its folder's scenario.yaml, plan.json and config.yaml
+    (same seed, faults, intent and settings: the same time series and summary).
+
+    Parameters
+    ----------
+    run_dir : path
+        A run folder written by this version (with ``config.yaml``).
+    out : path, optional
+        Record the new run into this folder as it runs (then :meth:`MissionRun.save` it there
+        for the figures).
+
+    Raises
+    ------
+    InputError
+        Not a run folder, no ``config.yaml`` (written before runs recorded one), a bad config.
+    """
+    from aquachat.mission.config import ConfigError, RunConfig
+    from aquachat.mission.records import read_run
+
+    try:
+        record = read_run(run_dir)
+        plan_obj = record.plan_object()
+    except (FileNotFoundError, ValueError) as err:
+        raise InputError(f"run_dir: {err}", param="run_dir") from err
+    if record.config is None:
+        raise InputError(f"run_dir: {str(Path(run_dir) / 'config.yaml')!r} is missing: the run "
+                         "cannot be rerun (it was recorded without its configuration)",
+                         param="run_dir")
+    try:
+        run_config = RunConfig.from_dict(record.config)
+    except ConfigError as err:
+        raise InputError(f"config: {err}", param="config") from err
+    check_faults(run_config.faults, record.scenario)
+    return _fly(record.scenario, plan_obj, run_config, progress,
+                None if out is None else Path(out))
+
+
+
+# ------------------------------------------------------------------------------------ configs
+VOLATILE_SUMMARY_KEYS: frozenset[str] = frozenset(
+    {"started_utc", "updated_utc", "finished_utc", "wall_time_s", "real_time_factor"}
+)
+"""``summary.json`` keys that hold wall-clock times: the only ones a rerun may change."""
+
+
+def read_config(path: str | os.PathLike[str], *, base: MissionConfig | None = None
+                ) -> RunConfig:
+    """Read a ``config.yaml`` (a run folder's, or a partial one: unspecified keys default,
+    :class:`MissionConfig` fields under ``mission:`` onto ``base``).
+
+    Raises
+    ------
+    InputError
+        ``config: <problem>`` naming the key, the value and the limit (CLI: ``--config``).
+    """
+    from aquachat.mission.config import ConfigError, load_run_config
+
+    try:
+        return load_run_config(path, base_mission=base)
+    except ConfigError as err:
+        raise InputError(f"config: {err}", param="config") from err
+
+
+def summary_differences(a: Mapping[str, Any], b: Mapping[str, Any],
+                        ignore: frozenset[str] = VOLATILE_SUMMARY_KEYS) -> list[str]:
+    """Keys (dotted paths) where two ``summary.json`` documents differ, wall-clock keys aside."""
+    diffs: list[str] = []
+
+    def walk(x: Any, y: Any, where: str) -> None:
+        if isinstance(x, Mapping) and isinstance(y, Mapping):
+            for k in sorted(set(x) | set(y)):
+                if k in ignore:
+                    continue
+                if k not in x or k not in y:
+                    diffs.append(f"{where}{k}")
+                else:
+                    walk(x[k], y[k], f"{where}{k}.")
+        elif x != y:
+            diffs.append(where.rstrip(".") or "(document)")
+
+    walk(a, b, "")
+    return diffs

@@ -1,0 +1,261 @@
+"""``aquachat simulate``, ``aquachat mission`` and ``aquachat rerun``: fly a plan in the simulator.
+
+Each writes a run folder (:mod:`aquachat.mission.records`) as the run goes, then the figures and
+the one-page report, and prints a summary. Exit codes: 0 the mission succeeded; 1 it ran but
+failed (a net touched, a cage not inspected, an ROV not docked, a replan that failed); 2 refused
+or bad input (unreadable scenario, plan or config, a plan the validator rejects, an instruction
+refused, an infeasible mission, a malformed ``--fault``).
+
+Thin layers over :func:`aquachat.api.simulate`, :func:`aquachat.api.plan` and
+:func:`aquachat.api.rerun`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+from rich.table import Table
+
+from aquachat import __version__, api
+from aquachat.cli.common import ScenarioOpt, api_errors, err, out, print_plan
+
+if TYPE_CHECKING:
+    from aquachat.api import MissionRun
+    from aquachat.mission.config import RunConfig
+    from aquachat.world.models import Scenario
+
+__all__ = ["default_run_dir", "mission_cmd", "register", "rerun_cmd", "simulate_cmd"]
+
+FaultOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--fault", "-f",
+        help="Inject a thruster fault: ROV<k>:T<n>@<time>s[:health|:fail|:degrade], e.g. "
+        "ROV2:T2@120s (fail) or ROV1:T4@300s:0.5 (degrade). Repeatable; replaces the "
+        "--config file's faults.",
+    ),
+]
+SeedOpt = Annotated[
+    int | None,
+    typer.Option("--seed", min=0,
+                 help="Seed of the run's random generator (default: the --config file's, else 0)."),
+]
+OutOpt = Annotated[
+    Path | None,
+    typer.Option("--out", "-o", help="Run folder (default runs/<UTC time>-<scenario>)."),
+]
+QuickOpt = Annotated[
+    bool,
+    typer.Option(
+        "--quick",
+        help="Shortened helices for demos: pitch 2.5 m (2 turns on a 5 m net) at 0.5 m/s, "
+        "about 5x less simulated time. Default: the paper's helix (0.5 m pitch, 0.25 m/s).",
+    ),
+]
+FiguresOpt = Annotated[
+    bool,
+    typer.Option("--figures/--no-figures",
+                 help="Write the figures and the one-page report into the run folder."),
+]
+ConfigOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--config", "-c",
+        help="Run settings: a run folder's config.yaml, or a part of one (unspecified keys "
+        "default), e.g. 'mission: {rrt: {step_size: 5.0}}'. Every MissionConfig field goes "
+        "under 'mission:' (applied on top of --quick); 'seed' and 'faults' apply unless "
+        "--seed / --fault are given.",
+    ),
+]
+RunFn = Callable[[Callable[[float, float], None], Path], "MissionRun"]
+
+
+def default_run_dir(scenario_id: str, root: Path = Path("runs")) -> Path:
+    """``runs/<UTC YYYYmmdd-HHMMSS>-<scenario id>`` (a suffix ``-2``, ``-3`` ... if taken)."""
+    stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
+    base = root / f"{stamp}-{scenario_id}"
+    d, k = base, 2
+    while d.exists():
+        d = Path(f"{base}-{k}")
+        k += 1
+    return d
+
+
+def _run_settings(world: Scenario, config_file: Path | None, quick: bool, seed: int | None,
+                  faults: list[str] | None) -> RunConfig:
+    """Mission settings, seed and faults from ``--quick``, ``--config``, ``--seed``, ``--fault``
+    (each option given on the command line wins over the file)."""
+    from dataclasses import replace
+
+    from aquachat.mission.config import MissionConfig, RunConfig
+
+    base = MissionConfig.quick() if quick else MissionConfig()
+    settings = (api.read_config(config_file, base=base) if config_file is not None
+                else RunConfig(mission=base))
+    checked = api.check_faults(faults if faults else settings.faults, world)
+    return replace(settings, seed=settings.seed if seed is None else seed, faults=checked)
+
+
+def _print_summary(run: MissionRun, run_dir: Path, notes: list[str]) -> None:
+    result = run.result
+    table = Table(title=f"{result.scenario.id}: mission "
+                  + ("[green]succeeded[/]" if result.success else "[red]failed[/]"))
+    for col in ("ROV", "cages inspected", "final station", "docked", "energy (Wh)",
+                "battery end (%)", "min clearance (m)"):
+        table.add_column(col, overflow="fold")
+    for rov, o in result.rovs.items():
+        table.add_row(rov, ", ".join(o.cages_inspected) or "-", o.final_station or "-",
+                      "yes" if o.docked else "no", f"{o.energy_wh:.1f}",
+                      f"{o.battery_end_pct:.1f}", f"{o.min_clearance_m:.3f}")
+    out.print(table)
+    out.print(
+        f"simulated {result.sim_time_s:.1f} s in {result.wall_time_s:.2f} s "
+        f"({result.real_time_factor:.0f}x real time), {len(result.replans)} replan(s), "
+        f"{len(result.events_of('fault_detected'))} fault detection(s)"
+    )
+    if result.failure:
+        out.print(f"[red]failure:[/] {result.failure}", markup=True)
+    for n in notes:
+        out.print(f"note: {n}")
+    out.print(f"run folder: {run_dir}")
+
+
+def _execute(run: RunFn, run_dir: Path, figures: bool) -> MissionRun:
+    """Fly under a progress bar, recording into ``run_dir``; figures; the summary. Exits 2 on an
+    API error; returns the run (the caller exits 0 or 1)."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    columns = (TextColumn("[bold]simulating[/]"), BarColumn(),
+               TextColumn("{task.completed:.0f} / {task.total:.0f} s sim"), TimeElapsedColumn())
+    with api_errors():
+        with Progress(*columns, console=err, transient=True) as bar:
+            task = bar.add_task("mission", total=1.0)
+
+            def progress(t: float, total: float) -> None:
+                bar.update(task, completed=t, total=max(total, 1e-9))
+
+            flown = run(progress, run_dir)
+        saved = flown.save(run_dir, figures=figures)
+    notes = list(saved.notes)
+    if not figures:
+        notes.append("figures and report skipped (--no-figures)")
+    _print_summary(flown, run_dir, notes)
+    return flown
+
+
+def simulate_cmd(
+    plan_file: Annotated[Path, typer.Argument(help="Plan document (the paper's JSON format).")],
+    scenario: ScenarioOpt = None,
+    fault: FaultOpt = None,
+    seed: SeedOpt = None,
+    out_dir: OutOpt = None,
+    quick: QuickOpt = False,
+    figures: FiguresOpt = True,
+    instruction: Annotated[
+        str | None,
+        typer.Option("--instruction", "-i", help="Mission intent the plan must satisfy "
+                     "(default: inspect all cages)."),
+    ] = None,
+    config_file: ConfigOpt = None,
+) -> None:
+    """Simulate a validated plan: every ROV at once, faults, replanning; write a run folder."""
+    with api_errors():
+        world = api.load_scenario(scenario)
+        settings = _run_settings(world, config_file, quick, seed, fault)
+        text = api.read_plan_file(plan_file)
+        intent = None if instruction is None else api.interpret_instruction(instruction, world)
+        report = api.validate(text, world, intent=intent)
+        if not report.valid:
+            raise api.PlanRejected(report)
+
+    def run(progress: Callable[[float, float], None], run_dir: Path) -> MissionRun:
+        return api.simulate(text, world, faults=settings.faults, config=settings.mission,
+                            seed=settings.seed, intent=intent, instruction=instruction,
+                            progress=progress, out=run_dir)
+
+    flown = _execute(run, out_dir or default_run_dir(world.id), figures)
+    raise typer.Exit(0 if flown.success else 1)
+
+
+def mission_cmd(
+    instruction: Annotated[
+        str | None,
+        typer.Argument(help='Instruction, e.g. "Inspect all fish nets" (default: the '
+                       "--config file's, else the scenario's own instruction, else that one)."),
+    ] = None,
+    scenario: ScenarioOpt = None,
+    fault: FaultOpt = None,
+    seed: SeedOpt = None,
+    out_dir: OutOpt = None,
+    quick: QuickOpt = False,
+    figures: FiguresOpt = True,
+    time_limit: Annotated[
+        float, typer.Option("--time-limit", min=0.01, help="Planner time limit (s).")
+    ] = 10.0,
+    config_file: ConfigOpt = None,
+) -> None:
+    """Instruction to inspected nets: interpret, plan (exact, offline), validate, simulate,
+    write the run folder, figures and report."""
+    from aquachat.planning.interpret import describe_intent
+
+    with api_errors():
+        world = api.load_scenario(scenario)
+        settings = _run_settings(world, config_file, quick, seed, fault)
+        if instruction is None:
+            instruction = settings.instruction or world.instruction or "Inspect all fish nets."
+        planned = api.plan(instruction, world, time_limit_s=time_limit)
+    assert planned.plan is not None and planned.report is not None
+    if planned.intent is not None:
+        out.print(f"[bold]{world.id}[/]: {describe_intent(planned.intent, world)}", markup=True)
+    print_plan(planned.plan, planned.report)
+
+    def run(progress: Callable[[float, float], None], run_dir: Path) -> MissionRun:
+        return api.simulate(planned, world, faults=settings.faults, config=settings.mission,
+                            seed=settings.seed, instruction=instruction, progress=progress,
+                            out=run_dir)
+
+    flown = _execute(run, out_dir or default_run_dir(world.id), figures)
+    raise typer.Exit(0 if flown.success else 1)
+
+
+def rerun_cmd(
+    run_dir: Annotated[Path, typer.Argument(help="A run folder (with config.yaml).")],
+    out_dir: Annotated[Path, typer.Option("--out", "-o", help="New run folder.")],
+    figures: FiguresOpt = True,
+) -> None:
+    """Run a recorded mission again from its scenario.yaml, plan.json and config.yaml (same
+    seed, faults, intent and settings) and say whether summary.json came out the same."""
+    import json
+
+    def run(progress: Callable[[float, float], None], new_dir: Path) -> MissionRun:
+        return api.rerun(run_dir, new_dir, progress=progress)
+
+    flown = _execute(run, out_dir, figures)
+    notes: list[str] = []
+    recorded = flown.run_config.aquachat_version
+    if recorded != __version__:
+        notes.append(f"recorded with aquachat {recorded}, rerun with {__version__}")
+    try:
+        old = json.loads((run_dir / "summary.json").read_text(encoding="utf-8"))
+        new = json.loads((out_dir / "summary.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError) as error:
+        notes.append(f"cannot compare summary.json: {error}")
+    else:
+        diffs = api.summary_differences(old, new)
+        notes.append("summary.json identical to the original (wall-clock times aside)"
+                     if not diffs else f"summary.json differs from the original in: "
+                     f"{', '.join(diffs[:12])}{' ...' if len(diffs) > 12 else ''}")
+    for n in notes:
+        out.print(f"note: {n}")
+    raise typer.Exit(0 if flown.success else 1)
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``simulate``, ``mission`` and ``rerun`` to the application."""
+    app.command("simulate")(simulate_cmd)
+    app.command("mission")(mission_cmd)
+    app.command("rerun")(rerun_cmd)
