@@ -76,6 +76,10 @@ class PlanResult:
         The transcript: one JSON-ready dict per model call (see :mod:`aquachat.llm.transcript`).
     notes : tuple of str
         What the operator should know (the interpreter's notes, why an approach stopped).
+    accepted : bool
+        The approach's own acceptance was reached (HAP: the operator approved; MAS: every ROV
+        agent agreed); True for approaches without one. A result that is not accepted is
+        never ``valid``, whatever the validator says of its plan.
     """
 
     plan: Plan | None
@@ -94,11 +98,13 @@ class PlanResult:
     exact: ExactResult | None = None
     exchanges: tuple[dict[str, Any], ...] = ()
     notes: tuple[str, ...] = field(default_factory=tuple)
+    accepted: bool = True
 
     @property
     def valid(self) -> bool:
-        """A plan exists and the validator passed it."""
-        return self.plan is not None and self.report is not None and self.report.valid
+        """A plan exists, the validator passed it and the approach accepted it."""
+        return (self.accepted and self.plan is not None and self.report is not None
+                and self.report.valid)
 
     @property
     def total_tokens(self) -> int:
