@@ -157,3 +157,21 @@ def test_malformed_corpus_files_are_named(tmp_path) -> None:
         load_corpus(bad)
     with pytest.raises(CorpusError, match="no such corpus"):
         load_corpus(tmp_path / "missing")
+
+
+def test_cli_bench_interpret_json(tmp_path) -> None:
+    import json
+
+    from typer.testing import CliRunner
+
+    from aquachat.cli import app
+
+    small = tmp_path / "small.yaml"
+    small.write_text("world: paper-s2\ncases:\n- text: Inspect all fish nets.\n  intent: {}\n"
+                     "- text: Inspect cage 9.\n  refuse: unknown\n")
+    res = CliRunner().invoke(app, ["bench", "interpret", "--json", "--corpus", str(small)])
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout) == {"n": 2, "read": 1, "refused": 1, "misread": 0,
+                                      "precision": 1.0, "recall": 1.0}
+    res = CliRunner().invoke(app, ["bench", "interpret", "--corpus", str(tmp_path / "nope")])
+    assert res.exit_code == 2

@@ -1,4 +1,4 @@
-"""``aquachat bench control`` and ``aquachat bench cases``: the paper's experiments."""
+"""``aquachat bench control``, ``bench cases`` and ``bench interpret``: the experiments."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-__all__ = ["app", "cases", "control"]
+__all__ = ["app", "cases", "control", "interpret"]
 
 app = typer.Typer(no_args_is_help=True)
 
@@ -155,3 +155,38 @@ def cases(
         table.add_row(r.case_id, case.instruction, verdict, f"{1000 * r.mean_time_s:.1f}", ref)
     Console(highlight=False, soft_wrap=True).print(table)
     raise typer.Exit(0 if all(r.successes == r.runs for r in runs) else 1)
+
+
+@app.command("interpret")
+def interpret(
+    json_out: Annotated[bool, typer.Option("--json", help="Print the figures as JSON.")] = False,
+    corpus: Annotated[
+        Path | None,
+        typer.Option("--corpus", help="Corpus folder or YAML file (default: the repository's "
+                     "tests/data/interpret_corpus)."),
+    ] = None,
+) -> None:
+    """The rule interpreter on the paraphrase corpus: precision, recall and every misreading.
+
+    Exit 1 when anything is misread."""
+    from aquachat.bench.interpret import CorpusError, load_corpus, run_interpret_corpus
+
+    try:
+        res = run_interpret_corpus(load_corpus(corpus))
+    except CorpusError as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
+    if json_out:
+        typer.echo(json.dumps(res.summary()))
+        raise typer.Exit(1 if res.misread else 0)
+    s = res.summary()
+    typer.echo(f"n {s['n']}  read {s['read']}  refused {s['refused']}  misread {s['misread']}  "
+               f"precision {s['precision']:.4f}  recall {s['recall']:.4f}  "
+               f"({1000 * res.seconds:.0f} ms)")
+    for o in res.misreadings:
+        typer.echo(f"MISREAD {o.case.where} [{o.case.world}] {o.case.text!r}")
+        for d in o.differences:
+            typer.echo(f"    {d}")
+    for o in res.missed:
+        typer.echo(f"refused {o.case.where} [{o.case.world}] {o.case.text!r}: {o.reason}")
+    raise typer.Exit(1 if res.misread else 0)
