@@ -56,7 +56,11 @@ __all__ = [
 ]
 
 DEFAULT_MARGIN: float = 0.3
-"""Default safety margin (m) by which cages are inflated; < 0.5 m standoff of inspection points."""
+"""Default safety margin (m) by which cages are inflated; at most the clearance every valid scenario
+leaves its inspection points (:data:`aquachat.world.models.MIN_STANDOFF_CLEARANCE_M`, 0.35 m), so
+default paths reach them. The mission executor inflates by its own, larger
+:data:`aquachat.mission.config.PATH_MARGIN_M`; ``tests/world/test_constants.py`` checks the
+order."""
 
 GEOM_TOL: float = 1e-6
 """Geometric tolerance (m): penetration deeper than this counts as a collision."""

@@ -2,10 +2,11 @@
 
 ``x = x_c + R cos(w t + theta_0)``, ``y = y_c + R sin(w t + theta_0)``,
 ``z = z_0 + dz / (2 pi) w t`` with ``w = 2 pi n_turns / T``. The radius is the standoff (default
-3.0 m = net radius 2.5 m + 0.5 m), ``pitch`` the vertical distance per turn (m), ``speed`` the speed
-along the 3-D path (m/s). The vehicle heads at the net centre: scenario yaw ``theta + pi``,
-yaw rate ``w``. Direction ``top-to-bottom`` goes from ``z_top`` down to ``z_bottom``,
-``bottom-to-top`` the reverse. Scenario frame throughout.
+:data:`aquachat.world.models.DEFAULT_STANDOFF_M`, 3.0 m = net radius 2.5 m + 0.5 m), ``pitch``
+the vertical distance per turn (m), ``speed`` the speed along the 3-D path (m/s). The vehicle
+heads at the net centre: scenario yaw ``theta + pi``, yaw rate ``w``. Direction
+``top-to-bottom`` goes from ``z_top`` down to ``z_bottom``, ``bottom-to-top`` the reverse.
+Scenario frame throughout.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from functools import cached_property
 import numpy as np
 
 from aquachat.guidance.trajectory import TrajectorySample
+from aquachat.world.models import DEFAULT_STANDOFF_M
 
 __all__ = ["HelixTrajectory", "DIRECTIONS"]
 
@@ -48,7 +50,7 @@ class HelixTrajectory:
     """
 
     center: tuple[float, float] = (0.0, 0.0)
-    radius: float = 3.0
+    radius: float = DEFAULT_STANDOFF_M
     z_top: float = 0.0
     z_bottom: float = -5.0
     pitch: float = 0.5

@@ -56,6 +56,7 @@ from aquachat.guidance.geometry import (
     inflate_all,
     segment_is_free,
 )
+from aquachat.world.models import DEFAULT_NET_DIAMETER_M, DEFAULT_STANDOFF_M
 
 __all__ = [
     "MAX_MARGIN",
@@ -69,8 +70,11 @@ __all__ = [
     "tighten_path",
 ]
 
-MAX_MARGIN: float = 0.5
-"""Upper limit (m, exclusive) of the safety margin: the inspection standoff (3.0 m - 2.5 m)."""
+MAX_MARGIN: float = DEFAULT_STANDOFF_M - DEFAULT_NET_DIAMETER_M / 2.0
+"""Upper limit (m, exclusive) of the safety margin: the paper's inspection standoff from the net,
+3.0 m - 2.5 m = 0.5 m (:data:`aquachat.world.models.DEFAULT_STANDOFF_M` less the radius of a
+:data:`~aquachat.world.models.DEFAULT_NET_DIAMETER_M` net). The margins in use are smaller; their
+order is checked by ``tests/world/test_constants.py``."""
 
 FloatArray = NDArray[np.float64]
 _CylTuple = tuple[float, float, float, float, float]

@@ -15,6 +15,8 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+from aquachat.world.models import DEFAULT_STANDOFF_M
+
 __all__ = [
     "DIRECTIONS",
     "Action",
@@ -91,7 +93,7 @@ class InspectNet:
     target: str
     direction: str
     method: str = "standard"
-    distance: float = 3.0
+    distance: float = DEFAULT_STANDOFF_M
     kind: Literal["inspect_net"] = field(default="inspect_net", init=False, repr=False)
 
 

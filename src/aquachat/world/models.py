@@ -21,6 +21,8 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 __all__ = [
     "BLUEROV2_K_ROWS",
     "CAGE_ID_PATTERN",
+    "DEFAULT_NET_DIAMETER_M",
+    "DEFAULT_STANDOFF_M",
     "MIN_STANDOFF_CLEARANCE_M",
     "ROV_ID_PATTERN",
     "STATION_ID_PATTERN",
@@ -49,10 +51,26 @@ BLUEROV2_K_ROWS: tuple[tuple[float, ...], ...] = (
     (-0.167, 0.167, 0.175, -0.175, 0.0, 0.0),
 )
 
+#: The paper's inspection distance (m): an inspection point, and the helix flown from it, lies this
+#: far from the cage centre (net radius 2.5 m + 0.5 m). Default of ``RuleSettings.standoff``; the
+#: plan's ``inspect_net`` distance, the helix radius and the planner's margin limit derive from it.
+DEFAULT_STANDOFF_M: float = 3.0
+
+#: The paper's net diameter (m), default of ``Cage.diameter``.
+DEFAULT_NET_DIAMETER_M: float = 5.0
+
 #: Closest an inspection point may come to a net (m): the standoff circle, less its tolerance, must
-#: clear every net by this much. It is above the path planner's 0.3 m safety margin
-#: (:data:`aquachat.guidance.geometry.DEFAULT_MARGIN`), so every inspection point is reachable.
-MIN_STANDOFF_CLEARANCE_M = 0.35
+#: clear every net by this much. It bounds the margins the path planners inflate the nets by, so
+#: that every inspection point of a valid scenario is reachable; ordered, and checked by
+#: ``tests/world/test_constants.py``::
+#:
+#:     guidance DEFAULT_MARGIN (0.3) <= mission PATH_MARGIN_M (0.35) <= this (0.35)
+#:         <= the paper world's closest inspection point (3.0 - 0.1 - 2.5 = 0.4)
+#:         < guidance MAX_MARGIN (0.5, exclusive upper limit of any RRT* margin)
+#:
+#: Touching an inflated net is not a collision (``aquachat.guidance.geometry``), so the
+#: executor's margin may equal this clearance.
+MIN_STANDOFF_CLEARANCE_M: float = 0.35
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 
@@ -79,7 +97,7 @@ class Cage(_Frozen):
     id: str = Field(pattern=CAGE_ID_PATTERN)
     x: Finite
     y: Finite
-    diameter: Finite = Field(default=5.0, gt=0.0, le=500.0)
+    diameter: Finite = Field(default=DEFAULT_NET_DIAMETER_M, gt=0.0, le=500.0)
     net_top: Finite = Field(default=0.0, le=0.0)
     net_bottom: Finite = Field(default=-5.0, lt=0.0)
 
@@ -233,7 +251,7 @@ class RuleSettings(_Frozen):
 
     inspection_cost: Finite = Field(default=25.0, ge=0.0, le=100.0)
     min_battery: Finite = Field(default=10.0, ge=0.0, le=100.0)
-    standoff: Finite = Field(default=3.0, gt=0.0)
+    standoff: Finite = Field(default=DEFAULT_STANDOFF_M, gt=0.0)
     standoff_tolerance: Finite = Field(default=0.1, ge=0.0)
     station_tolerance: Finite = Field(default=0.25, ge=0.0)
     move_cost_per_m: Finite = Field(default=0.0, ge=0.0)
