@@ -1,5 +1,6 @@
-"""Import layering of src/aquachat, read with ``ast`` (every import statement: module level,
-inside functions, under ``TYPE_CHECKING``).
+"""Import layering of src/aquachat, the whole package (tests/vehicle/test_layering.py checks the
+plant alone), read with ``ast``: every import statement, at module level, inside functions and
+under ``TYPE_CHECKING``.
 
 The layers, lowest first (docs/ARCHITECTURE.md, "Layers"); a module may import its own layer
 and the layers below, never one above:
