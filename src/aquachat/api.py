@@ -222,6 +222,9 @@ def _plan_document(plan: PlanLike) -> tuple[Any, MissionIntent | None]:
     if isinstance(plan, PlanResult):
         if plan.plan is None:
             raise InputError(f"plan: the {plan.approach} approach produced no plan")
+        if not plan.accepted:
+            raise InputError(f"plan: the {plan.approach} approach did not accept its plan "
+                             "(no operator approval or no agent agreement)")
         return plan.plan, plan.intent
     if isinstance(plan, os.PathLike):
         return read_plan_file(plan), None

@@ -1,8 +1,9 @@
 """Command-line interface: ``aquachat``, a thin layer over :mod:`aquachat.api`.
 
-Exit codes: 0 success / valid plan; 1 ``validate``: the plan is invalid, ``simulate``/``mission``/
-``rerun``: the mission failed; 2 refused instruction, infeasible mission, or bad input (unreadable
-or invalid scenario, plan or config file); 3 internal error. Errors go to stderr.
+Exit codes: 0 success / valid plan; 1 ``validate``: the plan is invalid, ``plan``/``mission``
+with a model approach: no valid plan, ``simulate``/``mission``/``rerun``: the mission failed;
+2 refused instruction, infeasible mission, or bad input (unreadable or invalid scenario, plan or
+config file); 3 internal error. Errors go to stderr.
 
 Commands by module: :mod:`~aquachat.cli.scenario` (``scenarios``, ``scenario ...``),
 :mod:`~aquachat.cli.plan` (``plan``, ``validate``), :mod:`~aquachat.cli.mission` (``simulate``,
@@ -14,7 +15,7 @@ from __future__ import annotations
 
 import typer
 
-from aquachat.cli import bench, mission, plan, scenario
+from aquachat.cli import bench, llm, mission, plan, scenario
 
 __all__ = ["app", "main"]
 
@@ -28,6 +29,7 @@ app = typer.Typer(
 scenario.register(app)
 app.add_typer(bench.app, name="bench", help="Reproduce and extend the paper's experiments.")
 plan.register(app)
+llm.register(app)
 mission.register(app)
 
 

@@ -22,6 +22,17 @@ from rich.table import Table
 
 from aquachat import __version__, api
 from aquachat.cli.common import ScenarioOpt, api_errors, err, out, print_plan
+from aquachat.cli.llm import (
+    ApproachOpt,
+    FallbackOpt,
+    LLMOpt,
+    OperatorOpt,
+    RepairOpt,
+    RoundsOpt,
+    TranscriptOpt,
+    approach_options,
+    print_approach_summary,
+)
 
 if TYPE_CHECKING:
     from aquachat.api import MissionRun
@@ -197,21 +208,36 @@ def mission_cmd(
         float, typer.Option("--time-limit", min=0.01, help="Planner time limit (s).")
     ] = 10.0,
     config_file: ConfigOpt = None,
+    approach: ApproachOpt = "exact",
+    llm: LLMOpt = None,
+    transcript: TranscriptOpt = None,
+    fallback: FallbackOpt = None,
+    repair: RepairOpt = 0,
+    rounds: RoundsOpt = None,
+    operator: OperatorOpt = "terminal",
 ) -> None:
-    """Instruction to inspected nets: interpret, plan (exact, offline), validate, simulate,
-    write the run folder, figures and report."""
+    """Instruction to inspected nets: interpret, plan (exact, offline; or --approach with
+    --llm), validate, simulate, write the run folder, figures and report. Only a valid plan
+    flies; a model approach without one exits 1."""
     from aquachat.planning.interpret import describe_intent
 
+    options = approach_options(approach, llm, transcript, fallback, repair, rounds, operator)
     with api_errors():
         world = api.load_scenario(scenario)
         settings = _run_settings(world, config_file, quick, seed, fault)
         if instruction is None:
             instruction = settings.instruction or world.instruction or "Inspect all fish nets."
-        planned = api.plan(instruction, world, time_limit_s=time_limit)
+        planned = api.plan(instruction, world, time_limit_s=time_limit, **options)
+    if not planned.valid:
+        if planned.plan is not None and planned.report is not None:
+            print_plan(planned.plan, planned.report)
+        print_approach_summary(planned)
+        raise typer.Exit(1)
     assert planned.plan is not None and planned.report is not None
     if planned.intent is not None:
         out.print(f"[bold]{world.id}[/]: {describe_intent(planned.intent, world)}", markup=True)
     print_plan(planned.plan, planned.report)
+    print_approach_summary(planned)
 
     def run(progress: Callable[[float, float], None], run_dir: Path) -> MissionRun:
         return api.simulate(planned, world, faults=settings.faults, config=settings.mission,

@@ -14,6 +14,17 @@ import typer
 
 from aquachat import api
 from aquachat.cli.common import ScenarioOpt, api_errors, out, print_plan
+from aquachat.cli.llm import (
+    ApproachOpt,
+    FallbackOpt,
+    LLMOpt,
+    OperatorOpt,
+    RepairOpt,
+    RoundsOpt,
+    TranscriptOpt,
+    approach_options,
+    print_approach_summary,
+)
 
 __all__ = ["plan_cmd", "register", "validate_cmd"]
 
@@ -35,13 +46,28 @@ def plan_cmd(
         typer.Option("--out", "-o", help="Also write the paper-JSON plan to this file."),
     ] = None,
     time_limit: TimeLimitOpt = 10.0,
+    approach: ApproachOpt = "exact",
+    llm: LLMOpt = None,
+    transcript: TranscriptOpt = None,
+    fallback: FallbackOpt = None,
+    repair: RepairOpt = 0,
+    rounds: RoundsOpt = None,
+    operator: OperatorOpt = "terminal",
 ) -> None:
-    """Turn an instruction into a verified plan (offline: rule interpreter + exact planner)."""
+    """Turn an instruction into a verified plan (default offline: rule interpreter + exact
+    planner; --approach clp|hap|mas|llm+exact|auto with --llm for a language model). Exit 1
+    when a model approach ends without a valid plan."""
     from aquachat.planning.interpret import describe_intent
 
+    options = approach_options(approach, llm, transcript, fallback, repair, rounds, operator)
     with api_errors():
         world = api.load_scenario(scenario)
-        result = api.plan(instruction, world, time_limit_s=time_limit)
+        result = api.plan(instruction, world, time_limit_s=time_limit, **options)
+    if not result.valid:
+        if result.plan is not None and result.report is not None:
+            print_plan(result.plan, result.report)
+        print_approach_summary(result)
+        raise typer.Exit(1)
     assert result.plan is not None and result.report is not None
     doc = result.plan.to_paper_json()
     if out_file is not None:
@@ -60,6 +86,7 @@ def plan_cmd(
             f"total travel {exact.total_distance_m:.2f} m (lower bound "
             f"{exact.lower_bound_m:.2f} m, {gap}), planned in {1000 * exact.wall_time_s:.1f} ms"
         )
+    print_approach_summary(result)
 
 
 def validate_cmd(
