@@ -142,6 +142,15 @@ def test_json_schema_refused_falls_back_to_schema_in_json_mode_and_remembers() -
     assert client.request_formats == ("json_object_schema", "json_object", "text")
 
 
+def test_a_500_naming_response_format_is_a_refusal_not_retried() -> None:
+    message = "validation error: ('body', 'response_format', 'type') should be 'json_object'"
+    script = [Reply(500, message, when=refuses_json_schema), ok('{"ok": true}')]
+    with fake_openai_server(script) as server:
+        completion = client_for(server.base_url).complete(MESSAGES, schema=SCHEMA)
+        assert len(server.chat_requests) == 2
+    assert (completion.output_mode, completion.attempts) == ("schema", 2)
+
+
 def test_schema_refused_falls_back_to_json_mode() -> None:
     script = [Reply(400, "unsupported response_format", when=refuses_any_schema), ok("{}")]
     with fake_openai_server(script) as server:

@@ -348,12 +348,19 @@ class OpenAIClient:
             try:
                 return self._sdk.chat.completions.create(**request), attempts
             except self._openai.OpenAIError as error:
-                if not self._retryable(error) or attempts > self.max_retries:
+                if (self._is_refusal(error, request) or not self._retryable(error)
+                        or attempts > self.max_retries):
                     raise _SendFailed(error, attempts) from error
                 self._sleep(self.backoff_s(attempts, _retry_after_s(error)))
 
-    def _is_refusal(self, error: Exception) -> bool:
-        return getattr(error, "status_code", None) in (400, 422)
+    def _is_refusal(self, error: Exception, request: Mapping[str, Any]) -> bool:
+        """Whether the server refused the request's ``response_format``: a 400/422, or any
+        error status naming ``response_format`` (``llama_cpp.server`` answers 500 to a
+        ``json_schema`` type)."""
+        if "response_format" not in request:
+            return False
+        status = getattr(error, "status_code", None)
+        return status in (400, 422) or (status is not None and "response_format" in str(error))
 
     def _request(self, messages: Sequence[Message], form: RequestFormat,
                  schema: Mapping[str, Any] | None, schema_name: str, temperature: float,
@@ -400,7 +407,7 @@ class OpenAIClient:
                 response, sent = self._send_adapting(request)
             except _SendFailed as failed:
                 attempts += failed.attempts
-                if form != "text" and self._is_refusal(failed.error):
+                if self._is_refusal(failed.error, request):
                     first_refusal = first_refusal or failed
                     continue
                 error = first_refusal.error if first_refusal is not None else failed.error
