@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from aquachat.llm import Message, make_client, read_transcript
+from aquachat.llm import LLMClient, LLMTimeout, Message, make_client, read_transcript
 
 SCHEMA = {
     "type": "object",
@@ -46,11 +46,22 @@ def test_openai_client_against_llama_server(llama_server_spec: str, tmp_path: Pa
     assert replayed.text == completion.text
 
 
-def test_local_client_in_process() -> None:
+@pytest.fixture(scope="module")
+def local_client() -> LLMClient:
     pytest.importorskip("llama_cpp", reason="the local extra is not installed")
-    client = make_client("local", timeout_s=120.0)
-    completion = client.complete(MESSAGES, schema=SCHEMA, max_tokens=40, seed=1)
+    return make_client("local", timeout_s=120.0)
+
+
+def test_local_client_in_process(local_client: LLMClient) -> None:
+    completion = local_client.complete(MESSAGES, schema=SCHEMA, max_tokens=40, seed=1)
     check_reply(completion.text)
     assert completion.output_mode == "schema"
     assert completion.model == "gemma-3-270m-q4_k_m.gguf"
     assert completion.usage.completion_tokens > 0
+
+
+def test_local_generation_deadline(local_client: LLMClient,
+                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(local_client, "timeout_s", 0.0)
+    with pytest.raises(LLMTimeout, match="deadline"):
+        local_client.complete(MESSAGES, max_tokens=8)
