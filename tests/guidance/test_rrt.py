@@ -9,7 +9,7 @@ from pathlib import Path as FsPath
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from aquachat.guidance.geometry import (
@@ -180,17 +180,45 @@ def test_ompl_comparison_runs_on_two_queries() -> None:
 _free_xy = st.tuples(st.floats(-30.0, 33.0), st.floats(-30.0, 33.0))
 
 
-@settings(max_examples=15, deadline=None)
-@given(a=_free_xy, b=_free_xy, z=st.sampled_from([0.0, -2.5, -5.0]), seed=st.integers(0, 99))
-def test_random_planar_queries_are_free_and_never_beat_the_exact_optimum(a, b, z, seed) -> None:
-    s, g = (a[0], a[1], z), (b[0], b[1], z)
-    infl = inflate_all(CAGES, MARGIN)
-    for p in (s, g):
-        if segments_collide([p], [p], infl)[0]:
-            return  # an end point inside an inflated cage is rejected (tested elsewhere)
+def _ends_are_free(s, g) -> bool:
+    return not segments_collide([s, g], [s, g], inflate_all(CAGES, MARGIN)).any()
+
+
+def _check_planar_query(s, g, z, seed, planner=plan_path) -> None:
+    """The planner's path from ``s`` to ``g`` at depth ``z`` is free and within 10 % of the exact
+    optimum, never shorter."""
     bounds = BOUNDS.with_depth(z)
-    p = plan_path(s, g, CAGES, bounds, np.random.default_rng(seed))
+    p = planner(s, g, CAGES, bounds, np.random.default_rng(seed))
     _assert_collision_free(p.waypoints, bounds=bounds)
     exact = shortest_path(s, g, CAGES, margin=MARGIN).length
     assert p.length >= exact - 1e-6
     assert p.length <= 1.10 * exact + 1e-9
+
+
+@settings(max_examples=15, deadline=None)
+@given(a=_free_xy, b=_free_xy, z=st.sampled_from([0.0, -2.5, -5.0]), seed=st.integers(0, 99))
+@example(a=(3.0, 0.0), b=(-3.0, 0.0), z=0.0, seed=0)  # blocked: around its own cage
+@example(a=(-23.0, -20.0), b=(23.0, 20.0), z=-2.5, seed=1)  # blocked: diagonal through cage 1
+def test_random_planar_queries_are_free_and_never_beat_the_exact_optimum(a, b, z, seed) -> None:
+    s, g = (a[0], a[1], z), (b[0], b[1], z)
+    assume(_ends_are_free(s, g))  # an end inside an inflated cage is rejected (tested elsewhere)
+    _check_planar_query(s, g, z, seed)
+
+
+def test_the_planar_query_check_fails_on_a_broken_planner() -> None:
+    """Mutation check: a planner that flies straight through a cage, or returns a detour longer
+    than 10 % over the optimum, fails the property's assertions."""
+    s, g = (3.0, 0.0, 0.0), (-3.0, 0.0, 0.0)
+    assert _ends_are_free(s, g)
+
+    def straight(s, g, cages, bounds, rng):
+        return Path(np.array([s, g], dtype=float), np.array([s, g], dtype=float), 0, 2, True)
+
+    def detour(s, g, cages, bounds, rng):
+        w = np.array([s, (3.0, 4.0, 0.0), (-3.0, 4.0, 0.0), g], dtype=float)
+        return Path(w, w, 0, 4, False)
+
+    for broken in (straight, detour):
+        with pytest.raises(AssertionError):
+            _check_planar_query(s, g, 0.0, 0, planner=broken)
+    _check_planar_query(s, g, 0.0, 0)  # the real planner passes the same check

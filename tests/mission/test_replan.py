@@ -4,6 +4,8 @@ every replanned plan keeps every hard rule in its current-state world."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -42,6 +44,7 @@ def tiny_world() -> Scenario:
 
 
 def assert_replans_valid(result: MissionResult) -> None:
+    assert result.replans  # every caller expects at least one replan: the loop must not be empty
     for rec in result.replans:
         world = rec.state.current_scenario()
         intent = rec.state.remaining_intent()
@@ -179,6 +182,41 @@ def _free_point(data: st.DataObject, world: Scenario) -> tuple[float, float, flo
     return (x, y, z)
 
 
+def _must_have_a_plan(state: MissionState) -> bool:
+    """Whether a valid plan exists, decided without any planner.
+
+    In ``tiny_world`` moving costs no battery (``move_cost_per_m`` = 0, the paper's), so a capable
+    ROV can always dock first to recharge to 100 (rule 5: a docking that is not the last action
+    recharges) and then inspect every remaining cage, three per charge (100 - 3 x 25 >= 10). An
+    incapable ROV only docks (rule 6), and two stations hold two ROVs (rule 7). Hence a plan
+    exists iff no cage remains or at least one ROV is capable (rule 6's rank test, applied here to
+    the current-state ROVs directly rather than through ``MissionState.capable``).
+    """
+    world = state.current_scenario()
+    assert world.rules.move_cost_per_m == 0.0 and len(world.docking_stations) >= len(world.rovs)
+    return not state.remaining_cages or any(is_capable(r.K, r.health_factors) for r in world.rovs)
+
+
+def _check_replan(state: MissionState, replanner: Callable[[MissionState], Plan]) -> str:
+    """Replan ``state``; assert the outcome the rules demand. Returns "replanned" / "infeasible"."""
+    feasible = _must_have_a_plan(state)
+    try:
+        plan = replanner(state)
+    except ReplanError as err:
+        assert "no valid plan" in str(err), str(err)  # refused for infeasibility, said so
+        assert not feasible, f"a valid plan exists but the replanner refused: {err}"
+        return "infeasible"
+    assert feasible, "no valid plan can exist, yet the replanner returned one"
+    report = validate_plan(plan, state.current_scenario(), state.remaining_intent())
+    assert report.valid, report.to_text()
+    assert sorted(c for rp in plan.rovs.values() for c in rp.inspected) == sorted(
+        state.remaining_cages)
+    for rid, rp in plan.items():  # an ROV without 4-DOF control only docks
+        if not state.capable(rid):
+            assert not rp.inspected and len(rp.actions) == 1
+    return "replanned"
+
+
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data())
 def test_exact_replanner_keeps_every_hard_rule(data: st.DataObject) -> None:
@@ -188,20 +226,57 @@ def test_exact_replanner_keeps_every_hard_rule(data: st.DataObject) -> None:
     failed = {r: data.draw(st.sets(st.integers(1, 6), max_size=3)) for r in world.rov_ids}
     done = data.draw(st.lists(st.sampled_from(world.cage_ids), unique=True, max_size=3))
     state = _state(world, positions, batteries, failed, done)
-    try:
-        plan = ExactReplanner(time_limit_s=2.0)(state)
-    except ReplanError as err:
-        assert "no valid plan" in str(err)  # infeasible (battery / no capable ROV), said so
-        event("infeasible")
-        return
-    event("replanned")
-    report = validate_plan(plan, state.current_scenario(), state.remaining_intent())
-    assert report.valid, report.to_text()
-    assert sorted(c for rp in plan.rovs.values() for c in rp.inspected) == sorted(
-        state.remaining_cages)
-    for rid, rp in plan.items():  # an ROV without 4-DOF control only docks
-        if not state.capable(rid):
-            assert not rp.inspected and len(rp.actions) == 1
+    event(_check_replan(state, ExactReplanner(time_limit_s=2.0)))
+
+
+#: Faults that leave an ROV without 4-DOF control (rule 6) / with it.
+INCAPABLE = {2, 4}
+CAPABLE = {2}
+START = {"ROV1": (-6.0, 0.0, -1.0), "ROV2": (18.0, 0.0, -1.0)}
+
+
+@pytest.mark.parametrize(
+    ("batteries", "failed", "done", "outcome"),
+    [
+        # low batteries: both must dock to recharge before any inspection, and still can
+        ({"ROV1": 12.0, "ROV2": 20.0}, {"ROV1": set(), "ROV2": set()}, [], "replanned"),
+        # one capable ROV inherits every cage of the crippled one
+        ({"ROV1": 100.0, "ROV2": 34.0}, {"ROV1": INCAPABLE, "ROV2": CAPABLE}, [], "replanned"),
+        # nobody can inspect, but nothing is left: both just dock
+        ({"ROV1": 50.0, "ROV2": 50.0}, {"ROV1": INCAPABLE, "ROV2": INCAPABLE},
+         ["cage_1", "cage_2", "cage_3"], "replanned"),
+        # nobody can inspect and a cage is left: no valid plan, refused with the reason
+        ({"ROV1": 100.0, "ROV2": 100.0}, {"ROV1": INCAPABLE, "ROV2": INCAPABLE}, ["cage_1"],
+         "infeasible"),
+    ],
+)
+def test_exact_replanner_outcome_on_known_states(batteries, failed, done, outcome) -> None:
+    state = _state(tiny_world(), START, batteries, failed, done)
+    assert _must_have_a_plan(state) is (outcome == "replanned")
+    assert _check_replan(state, ExactReplanner(time_limit_s=5.0)) == outcome
+
+
+def test_the_replan_check_fails_on_a_broken_replanner() -> None:
+    """Mutation check: the assertions above catch a replanner that always refuses, one that
+    invents a plan where none exists, and one that drops a cage."""
+    world = tiny_world()
+    feasible = _state(world, START, {"ROV1": 100.0, "ROV2": 100.0},
+                      {"ROV1": set(), "ROV2": set()}, [])
+    infeasible = _state(world, START, {"ROV1": 100.0, "ROV2": 100.0},
+                        {"ROV1": INCAPABLE, "ROV2": INCAPABLE}, ["cage_1"])
+
+    def refuses(state: MissionState) -> Plan:
+        raise ReplanError("no valid plan for the remaining cages: refused")
+
+    def docks_everyone(state: MissionState) -> Plan:
+        return ExactReplanner()(replace(state, cages_done=tuple(state.scenario.cage_ids)))
+
+    with pytest.raises(AssertionError, match="refused"):
+        _check_replan(feasible, refuses)
+    with pytest.raises(AssertionError, match="yet the replanner returned one"):
+        _check_replan(infeasible, docks_everyone)
+    with pytest.raises(AssertionError):
+        _check_replan(feasible, docks_everyone)  # drops every remaining cage
 
 
 def test_current_scenario_reflects_the_state() -> None:

@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Mapping, Sequence
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
+import aquachat.planning.validator as validator_module
 from aquachat.bench.cases import paper_example_plan_text
 from aquachat.planning.grammar import format_thruster_status
 from aquachat.planning.intent import Assignment, MissionIntent
@@ -308,14 +310,29 @@ def test_station_tolerance_limits(dock, ok):
         assert f.measured == pytest.approx(0.26)
 
 
-@settings(max_examples=60, deadline=None)
-@given(st.floats(2.5, 3.5), st.floats(0, 2 * math.pi))
-def test_standoff_property(radius, angle):
-    if abs(abs(radius - 3.0) - 0.1) < 1e-6:
-        return  # the float-noise band right at the limit
+def _check_standoff(radius: float, angle: float) -> None:
     point = (radius * math.cos(angle), radius * math.sin(angle), 0.0)
     rep = validate_plan(_one_cage_plan(point=point), W0, ONE_CAGE)
     assert rep.valid is (abs(radius - 3.0) <= 0.1)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(2.5, 3.5), st.floats(0, 2 * math.pi))
+@example(2.95, 1.0)  # inside the band
+@example(3.2, 4.0)  # outside
+def test_standoff_property(radius, angle):
+    assume(abs(abs(radius - 3.0) - 0.1) >= 1e-6)  # not the float-noise band right at the limit
+    _check_standoff(radius, angle)
+
+
+def test_standoff_check_fails_on_a_validator_without_the_standoff_rule(monkeypatch):
+    """Mutation check: with rule 2's check switched off, the property above fails."""
+    checks = {c.name: c for c in registered_checks()}
+    monkeypatch.setitem(validator_module._CHECKS, "move_targets",
+                        dataclasses.replace(checks["move_targets"], func=lambda ctx: []))
+    _check_standoff(2.95, 1.0)  # a valid point stays valid
+    with pytest.raises(AssertionError):
+        _check_standoff(3.2, 4.0)
 
 
 # --------------------------------------------------------------------------------------------
@@ -694,9 +711,10 @@ def test_never_raises_on_arbitrary_plan_objects(rovs):
 
 @pytest.mark.parametrize("sid", ["paper-w0", "paper-w4", "paper-s1", "paper-s4", "paper-final"])
 def test_exact_planner_plans_pass_with_consistent_distance(sid):
-    exact = pytest.importorskip("aquachat.planning.exact")
+    from aquachat.planning.exact import plan_exact  # a broken planner fails here, never skips
+
     sc = builtin_scenario(sid)
-    res = exact.plan_exact(sc, MissionIntent.inspect_all(sc), time_limit_s=5.0)
+    res = plan_exact(sc, MissionIntent.inspect_all(sc), time_limit_s=5.0)
     rep = validate_plan(res.plan, sc, reference_distance_m=res.total_distance_m)
     assert rep.valid and rep.findings == (), rep.to_text(details=True)
     assert rep.total_distance_m == pytest.approx(res.total_distance_m, rel=1e-9)
