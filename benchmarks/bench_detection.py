@@ -22,13 +22,9 @@ import time
 import numpy as np
 
 from aquachat.bench.control import mismatched_plant
-from aquachat.mission.detection import (
-    DetectionStats,
-    DetectorParams,
-    FaultDetector,
-    TelemetryModel,
-    evaluate_detection,
-)
+from aquachat.bench.detection import DetectionStats, evaluate_detection
+from aquachat.mission.detection import DetectorParams, FaultDetector
+from aquachat.mission.telemetry import TelemetryModel
 from aquachat.vehicle.physics import Physics
 
 __all__ = ["main", "per_call_us", "print_stats"]

@@ -9,16 +9,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from aquachat.mission.detection import (
-    Detection,
-    DetectorParams,
-    FaultCase,
-    FaultDetector,
+from aquachat.bench.detection import FaultCase, evaluate_detection, run_detection_case
+from aquachat.mission.detection import Detection, DetectorParams, FaultDetector
+from aquachat.mission.telemetry import (
     Telemetry,
     TelemetryModel,
-    evaluate_detection,
     rpm_from_thrust,
-    run_detection_case,
     thrust_from_rpm,
 )
 from aquachat.vehicle.sim import CurrentModel

@@ -5,7 +5,14 @@
 * :mod:`~aquachat.mission.config` -- :class:`MissionConfig`, the settings of a run.
 * :mod:`~aquachat.mission.replan` -- the replanner interface and the exact-planner default.
 * :mod:`~aquachat.mission.faults` -- fault specs and the ``ROV2:T2@120s`` grammar.
-* :mod:`~aquachat.mission.detection` -- thruster fault detection from telemetry and motion.
+* :mod:`~aquachat.mission.results` -- what a run returns (:class:`MissionResult`, events,
+  paths, traces) and its ``summary.json`` content (:func:`mission_summary`).
+* :mod:`~aquachat.mission.sequencing`, :mod:`~aquachat.mission.fault_handling`,
+  :mod:`~aquachat.mission.recording` -- the executor's per-vehicle action sequencing, fault
+  injection and health estimate, and sample recording.
+* :mod:`~aquachat.mission.detection` -- thruster fault detection from telemetry and motion
+  (the evaluation harness: :mod:`aquachat.bench.detection`).
+* :mod:`~aquachat.mission.telemetry` -- the ESC telemetry and motion sensor models.
 * :mod:`~aquachat.mission.battery` -- BlueROV2 pack energy model (thruster power + hotel load)
   and its comparison with the plan-level 25 %-per-inspection model.
 * :mod:`~aquachat.mission.coverage` -- net coverage by a forward camera.
@@ -43,7 +50,7 @@ _EXPORTS: dict[str, str] = {
     "seen_mask": "aquachat.mission.coverage",
     "DetectorParams": "aquachat.mission.detection",
     "FaultDetector": "aquachat.mission.detection",
-    "TelemetryModel": "aquachat.mission.detection",
+    "TelemetryModel": "aquachat.mission.telemetry",
     "MissionConfig": "aquachat.mission.config",
     "MissionError": "aquachat.mission.executor",
     "MissionResult": "aquachat.mission.executor",
