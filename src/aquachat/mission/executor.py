@@ -41,7 +41,7 @@ failed thruster is cut (:meth:`Physics.set_health`), a degraded one (health 0 < 
 times its ESC command. The allocator never sees that truth: it allocates delivered thrust within
 ``d_est`` times the T200 range and the ESC is commanded ``u / d_est``, with ``d_est`` the health
 estimate of a :class:`~aquachat.mission.detection.FaultDetector` fed each control step with
-telemetry from the actual thrust (:class:`~aquachat.mission.detection.TelemetryModel`), combined
+telemetry from the actual thrust (:class:`~aquachat.mission.telemetry.TelemetryModel`), combined
 with the faults the scenario declares (known to the operator from the start).
 ``MissionConfig.detection="known"`` is an ablation for testing the replanning logic alone: the
 operator learns each injected fault ``known_fault_delay_s`` after its onset, without a detector.
@@ -67,6 +67,15 @@ seconds, and every event as it happens (RRT* paths as ``path`` events with their
 shortened waypoints, for the figures). :func:`mission_summary` gives the ``summary.json``
 content; the caller closes the recorder.
 
+Modules
+-------
+The executor is :class:`_Executor` (set-up, replanning, the per-step loop) with the mixins
+:class:`~aquachat.mission.sequencing.Sequencing` (per-vehicle actions) and
+:class:`~aquachat.mission.fault_handling.FaultHandling` (faults, health estimate, detection);
+:mod:`aquachat.mission.recording` stores the samples, :mod:`aquachat.mission.results` holds what
+a run returns and its summary, :mod:`aquachat.mission.config` the settings. Every public name is
+re-exported here.
+
 Speed
 -----
 One batched plant step per control step for all vehicles; per vehicle and step the Python work is
@@ -79,8 +88,8 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from collections.abc import Callable, Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -88,22 +97,12 @@ from numba import njit
 from numpy.typing import NDArray
 
 from aquachat.guidance.geometry import Bounds, obstacles_from_scenario, point_clearance
-from aquachat.guidance.helix import HelixTrajectory
-from aquachat.guidance.rrt import Path, PlanningError, plan_path
-from aquachat.guidance.timing import TrapezoidalPolylineTrajectory
-from aquachat.guidance.trajectory import HoldTrajectory, SequenceTrajectory, Trajectory
-from aquachat.mission.battery import (
-    BLUEROV2_PACK,
-    HOTEL_LOAD_W,
-    BatteryComparison,
-    BatteryModel,
-    BatteryPack,
-    compare_battery,
-)
+from aquachat.guidance.trajectory import HoldTrajectory
+from aquachat.mission.battery import BLUEROV2_PACK, HOTEL_LOAD_W, BatteryModel, BatteryPack
 from aquachat.mission.config import PATH_MARGIN_M, MissionConfig
-from aquachat.mission.coverage import NetCoverage
+from aquachat.mission.fault_handling import REFINE_STEP, FaultHandling
 from aquachat.mission.faults import FaultSpec, check_faults, scenario_faults
-from aquachat.mission.metrics import MissionMetrics, rov_metrics
+from aquachat.mission.recording import PHASES, SampleBuffer, record_columns, sim_result
 from aquachat.mission.replan import (
     ExactReplanner,
     MissionState,
@@ -111,18 +110,38 @@ from aquachat.mission.replan import (
     Replanner,
     validate_replan,
 )
+from aquachat.mission.results import (
+    MissionError,
+    MissionEvent,
+    MissionResult,
+    PathRecord,
+    PlanRefused,
+    ReplanRecord,
+    RovOutcome,
+    RovTrace,
+    battery_comparisons,
+    mission_summary,
+    result_metrics,
+)
+from aquachat.mission.sequencing import (
+    DONE,
+    HOLD,
+    IDLE,
+    INSPECT,
+    RovState,
+    Sequencing,
+    estimate_duration,
+)
 from aquachat.planning.controllability import is_capable
 from aquachat.planning.grammar import parse_plan
 from aquachat.planning.intent import MissionIntent
-from aquachat.planning.plan import Action, InspectNet, MoveTo, Plan, RovPlan
-from aquachat.planning.rollout import rollout
+from aquachat.planning.plan import InspectNet, MoveTo, Plan, RovPlan
 from aquachat.planning.validator import validate_plan
-from aquachat.vehicle.frames import ned_to_scenario_position, ned_to_scenario_yaw
 from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.physics import Physics, SimulationDivergedError
-from aquachat.vehicle.sim import SimResult, TrackingTask, VehicleSpec
+from aquachat.vehicle.sim import TrackingTask, VehicleSpec
 from aquachat.vehicle.thruster_config import N_THRUSTERS
-from aquachat.vehicle.thrusters import ThrusterParams
+from aquachat.vehicle.thrusters import POWER_COEFF_FORWARD, POWER_COEFF_REVERSE, ThrusterParams
 from aquachat.world.models import Scenario
 
 __all__ = [
@@ -146,379 +165,38 @@ __all__ = [
 
 ProgressCallback = Callable[[float, float], None]
 
-REFINE_STEP: float = 0.02
-"""Smallest change of a degraded thruster's estimated effectiveness the allocator adopts."""
-
-
-class _TurnInPlace:
-    """Hold a point while the yaw turns from ``yaw0`` to ``yaw1`` (the short way) with a
-    smoothstep profile over ``duration`` s (scenario frame; a :class:`Trajectory`)."""
-
-    def __init__(self, position: NDArray[np.float64], yaw0: float, yaw1: float,
-                 duration: float) -> None:
-        self._p = np.array(position, dtype=float)
-        self._y0 = float(yaw0)
-        self._d = (yaw1 - yaw0 + math.pi) % (2.0 * math.pi) - math.pi
-        self.duration = float(duration)
-
-    def sample(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64], float, float]:
-        x = min(max(t / self.duration, 0.0), 1.0) if self.duration > 0 else 1.0
-        w = x * x * (3.0 - 2.0 * x)
-        rate = 6.0 * x * (1.0 - x) / self.duration * self._d if 0.0 < x < 1.0 else 0.0
-        yaw = (self._y0 + w * self._d + math.pi) % (2.0 * math.pi) - math.pi
-        return self._p.copy(), np.zeros(3), yaw, rate
-
-
-class MissionError(RuntimeError):
-    """The mission cannot be set up (bad configuration, a start point inside a cage)."""
-
-
-class PlanRefused(ValueError):
-    """The plan does not pass the validator; ``report`` holds the findings."""
-
-    def __init__(self, message: str, report: object) -> None:
-        super().__init__(message)
-        self.report = report
-
-
-@dataclass(frozen=True)
-class MissionEvent:
-    """Something that happened during the run.
-
-    Attributes
-    ----------
-    t : float
-        Simulated time, s.
-    rov : str or None
-        The ROV concerned (None: the whole mission).
-    kind : str
-        ``action_start``, ``action_end``, ``docked``, ``recharged``, ``done``,
-        ``fault_injected``, ``fault_detected``, ``replan``, ``replan_failed``, ``aborted``,
-        ``arrival_timeout``, ``blocked_path``, ``battery_below_plan``, ``diverged``,
-        ``time_limit``, ``mission_end``, ``path`` (an RRT* path: ``raw`` and ``shortened``
-        waypoint lists, m, and their lengths), ``start``.
-    data : dict
-        Details (JSON-ready).
-    """
-
-    t: float
-    rov: str | None
-    kind: str
-    data: Mapping[str, Any] = field(default_factory=dict)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dict."""
-        return {"t": self.t, "rov": self.rov, "kind": self.kind, **dict(self.data)}
-
-
-@dataclass(frozen=True, eq=False)
-class PathRecord:
-    """One RRT* path of a ``move_to`` (for the figures).
-
-    Attributes
-    ----------
-    rov, target : str
-    t_start : float
-        Simulated time the ROV started it, s.
-    raw : ndarray (M, 3)
-        RRT* tree path before shortening, m.
-    shortened : ndarray (N, 3)
-        The path flown (shortened, tightened), m.
-    """
-
-    rov: str
-    target: str
-    t_start: float
-    raw: NDArray[np.float64]
-    shortened: NDArray[np.float64]
-
-    @property
-    def length_m(self) -> float:
-        """Length of the flown path, m."""
-        return float(np.linalg.norm(np.diff(self.shortened, axis=0), axis=1).sum())
-
-    @property
-    def raw_length_m(self) -> float:
-        """Length of the raw RRT* path, m."""
-        return float(np.linalg.norm(np.diff(self.raw, axis=0), axis=1).sum())
-
-
-@dataclass(frozen=True)
-class ReplanRecord:
-    """One replanning: when, why, and the plan that came out (in the current-state world)."""
-
-    t: float
-    reason: str
-    trigger_rov: str | None
-    state: MissionState
-    plan: Plan
-
-
-@dataclass(frozen=True, eq=False)
-class RovTrace:
-    """Recorded time series of one ROV (``record_every`` samples).
-
-    Attributes
-    ----------
-    sim : SimResult
-        Pose, velocities, references, thrust commands and actual thrust, true health.
-    health_estimate : ndarray (N, 6)
-        Health the allocator used.
-    battery_pct : ndarray (N,)
-        Physical state of charge, percent.
-    plan_battery_pct : ndarray (N,)
-        Plan-level battery, percent.
-    action_index : ndarray (N,) int
-        Index of the action being executed in :attr:`RovOutcome.executed` (-1 before the first,
-        ``len(executed)`` once done).
-    """
-
-    sim: SimResult
-    health_estimate: NDArray[np.float64]
-    battery_pct: NDArray[np.float64]
-    plan_battery_pct: NDArray[np.float64]
-    action_index: NDArray[np.int64]
-
-
-@dataclass(frozen=True, eq=False)
-class RovOutcome:
-    """What one ROV did.
-
-    Attributes
-    ----------
-    rov : str
-    cages_inspected : tuple of str
-        Cages whose helix it completed, in order.
-    executed : tuple of Action
-        Actions it started, in order (across replans; an aborted one included).
-    final_station : str or None
-        Station it docked at last (None if it never docked).
-    docked : bool
-        It ended docked at the final station of its (last) plan, or had nothing to do.
-    energy_wh : float
-        Energy drawn from its pack (thrusters + hotel load), Wh.
-    battery_end_pct : float
-        Physical state of charge at the end, percent.
-    min_clearance_m : float
-        Least distance of the recorded positions to any net, m (negative: inside a net).
-    distance_m : float
-        Distance travelled (recorded positions), m.
-    trace : RovTrace
-    """
-
-    rov: str
-    cages_inspected: tuple[str, ...]
-    executed: tuple[Action, ...]
-    final_station: str | None
-    docked: bool
-    energy_wh: float
-    battery_end_pct: float
-    min_clearance_m: float
-    distance_m: float
-    trace: RovTrace
-
-
-@dataclass(frozen=True, eq=False)
-class MissionResult:
-    """Outcome of :func:`run_mission`.
-
-    Attributes
-    ----------
-    scenario : Scenario
-    plan : Plan
-        The plan the mission started with.
-    final_plan : Plan
-        The actions each ROV actually executed (after replans), as a plan.
-    rovs : dict
-        ROV id -> :class:`RovOutcome`.
-    events : tuple of MissionEvent
-    replans : tuple of ReplanRecord
-    paths : tuple of PathRecord
-        Every RRT* path flown, in order.
-    success : bool
-        Every cage of the intent inspected, every ROV docked, no net touched, no failure.
-    failure : str or None
-        Why not, when ``success`` is False.
-    sim_time_s, wall_time_s : float
-    metrics : MissionMetrics or None
-        Per-ROV and mission metrics (set once the run has ended).
-    """
-
-    scenario: Scenario
-    plan: Plan
-    final_plan: Plan
-    rovs: Mapping[str, RovOutcome]
-    events: tuple[MissionEvent, ...]
-    replans: tuple[ReplanRecord, ...]
-    paths: tuple[PathRecord, ...]
-    success: bool
-    failure: str | None
-    sim_time_s: float
-    wall_time_s: float
-    intent: MissionIntent | None = None
-    metrics: MissionMetrics | None = None
-
-    @property
-    def real_time_factor(self) -> float:
-        """Simulated seconds per wall-clock second."""
-        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else math.inf
-
-    @property
-    def cages_inspected(self) -> tuple[str, ...]:
-        """All cages inspected, ROV by ROV in world order."""
-        return tuple(c for o in self.rovs.values() for c in o.cages_inspected)
-
-    @property
-    def min_clearance_m(self) -> float:
-        """Least clearance of any ROV to any net, m."""
-        return min((o.min_clearance_m for o in self.rovs.values()), default=math.inf)
-
-    def events_of(self, kind: str, rov: str | None = None) -> tuple[MissionEvent, ...]:
-        """Events of one kind (optionally of one ROV)."""
-        return tuple(e for e in self.events if e.kind == kind and (rov is None or e.rov == rov))
-
-    def summary(self) -> dict[str, Any]:
-        """JSON-ready summary (per ROV: cages, station, energy, clearance)."""
-        return {
-            "scenario": self.scenario.id,
-            "success": self.success,
-            "failure": self.failure,
-            "sim_time_s": self.sim_time_s,
-            "wall_time_s": self.wall_time_s,
-            "real_time_factor": self.real_time_factor,
-            "n_replans": len(self.replans),
-            "rovs": {
-                r: {
-                    "cages_inspected": list(o.cages_inspected),
-                    "final_station": o.final_station,
-                    "docked": o.docked,
-                    "energy_wh": o.energy_wh,
-                    "battery_end_pct": o.battery_end_pct,
-                    "min_clearance_m": o.min_clearance_m,
-                    "distance_m": o.distance_m,
-                }
-                for r, o in self.rovs.items()
-            },
-        }
-
-
-# ----------------------------------------------------------------------------------- kernels
-# sample layout (per ROV): 0 t | 1:7 eta (NED) | 7:13 nu | 13:16 ref pos (NED) | 16 ref yaw (NED)
-# | 17:23 thrust cmd | 23:29 thrust | 29:35 health true | 35:41 health estimate | 41 battery %
-# | 42 action index | 43 plan battery % | 44:50 tau demand | 50:56 tau achieved | 56 phase code
-_NCOL = 57
-PHASES: tuple[str, ...] = ("idle", "transit", "inspect", "dock", "docked")
-"""Names of the ``phase`` column codes 0..4 (``dock``: moving to a station)."""
-
 
 @njit(cache=True)
-def _store(buf, r, t, eta, nu, refs, cmd, thr, h_true, h_est, extra, dem, ach):  # pragma: no cover
-    for i in range(eta.shape[0]):
-        buf[i, r, 0] = t
-        for j in range(6):
-            buf[i, r, 1 + j] = eta[i, j]
-            buf[i, r, 7 + j] = nu[i, j]
-            buf[i, r, 17 + j] = cmd[i, j]
-            buf[i, r, 23 + j] = thr[i, j]
-            buf[i, r, 29 + j] = h_true[i, j]
-            buf[i, r, 35 + j] = h_est[i, j]
-            buf[i, r, 44 + j] = dem[i, j]
-            buf[i, r, 50 + j] = ach[i, j]
-        for j in range(3):
-            buf[i, r, 13 + j] = refs[i, j]
-        buf[i, r, 16] = refs[i, 6]
-        buf[i, r, 41] = extra[i, 0]
-        buf[i, r, 42] = extra[i, 1]
-        buf[i, r, 43] = extra[i, 2]
-        buf[i, r, 56] = extra[i, 3]
-
-
-@njit(cache=True)
-def _add_power(thrust, acc):  # pragma: no cover - compiled
-    """acc[i] += electrical power of ROV i's thrusters (T200 fit, same as thruster_power)."""
+def _add_thruster_power(thrust, acc):  # pragma: no cover - compiled
+    """acc[i] += electrical power of ROV i's thrusters, W (the T200 fit of
+    :func:`aquachat.vehicle.thrusters.thruster_power`, its coefficients)."""
     for i in range(thrust.shape[0]):
         p = 0.0
         for j in range(thrust.shape[1]):
             f = thrust[i, j]
             if f >= 0.0:
-                p += 1.00 * f**1.5
+                p += POWER_COEFF_FORWARD * f**1.5
             else:
-                p += 1.45 * (-f) ** 1.5
+                p += POWER_COEFF_REVERSE * (-f) ** 1.5
         acc[i] += p
 
 
-# ----------------------------------------------------------------------------------- per ROV
-_IDLE, _MOVE, _INSPECT, _HOLD, _DONE = "idle", "move", "inspect", "hold", "done"
+def _pack(cfg: MissionConfig) -> BatteryPack:
+    """The battery pack of every ROV: the BlueROV2 pack, or one of ``battery_capacity_wh`` at
+    its nominal voltage."""
+    if cfg.battery_capacity_wh is None:
+        return BLUEROV2_PACK
+    volts = BLUEROV2_PACK.nominal_voltage_v
+    return BatteryPack(nominal_voltage_v=volts, capacity_ah=cfg.battery_capacity_wh / volts)
 
 
-class _Rov:
-    """Mutable execution state of one ROV (internal)."""
+class _Executor(Sequencing, FaultHandling):
+    """The run (internal); see :func:`run_mission`.
 
-    def __init__(self, index: int, rov_id: str, actions: Sequence[Action]) -> None:
-        self.i = index
-        self.id = rov_id
-        self.actions: list[Action] = list(actions)
-        self.cursor = -1
-        self.mode = _IDLE
-        self.seg_end = math.inf  # time at which the current segment's trajectory ends
-        self.seg_start = 0.0
-        self.goal: NDArray[np.float64] | None = None
-        self.hold_since: float | None = None
-        self.executed: list[Action] = []
-        self.cages_done: list[str] = []
-        self.final_station: str | None = None
-        self.docked = False
-        self.pending: list[Action] | None = None
-        self.incapable = False
-        self.plan_battery = 0.0
-        self.end_pos = np.zeros(3)  # end of the current reference (scenario frame)
-        self.end_yaw = 0.0
-        self.helix: HelixTrajectory | None = None
-        self.current_action: Action | None = None
-        self.battery_checked = -1
-        self.blocked = 0  # consecutive blocked-path replans
-
-    @property
-    def exec_index(self) -> int:
-        return len(self.executed) - 1 if self.mode != _DONE else len(self.executed)
-
-    @property
-    def phase(self) -> int:
-        """Code of :data:`PHASES`."""
-        if self.mode == _INSPECT:
-            return 2
-        if self.mode == _MOVE:
-            a = self.current_action
-            return 3 if isinstance(a, MoveTo) and a.is_docking else 1
-        if self.docked:
-            return 4
-        return 0
-
-
-def _estimate_duration(
-    scenario: Scenario, start: NDArray[np.float64], actions: Sequence[Action], cfg: MissionConfig
-) -> float:
-    """Rough mission time of an action list (straight legs at cruise speed + helices), s."""
-    pos = np.array(start, dtype=float)
-    total = 0.0
-    for a in actions:
-        if isinstance(a, MoveTo):
-            p = np.array(a.point)
-            total += float(np.linalg.norm(p - pos)) / cfg.cruise_speed + 2 * cfg.cruise_speed / (
-                cfg.accel
-            )
-            pos = p
-        elif isinstance(a, InspectNet) and a.target in scenario.cage_by_id:
-            c = scenario.cage_by_id[a.target]
-            h = HelixTrajectory(center=(c.x, c.y), radius=float(a.distance), z_top=c.net_top,
-                                z_bottom=c.net_bottom, pitch=cfg.helix_pitch,
-                                speed=cfg.helix_speed)
-            total += h.duration
-    return total
-
-
-class _Executor:
-    """The run loop (internal); see :func:`run_mission`."""
+    Set-up, replanning and the per-step loop (:meth:`run`); the action sequencing and the fault
+    handling are the mixins' (:mod:`aquachat.mission.sequencing`,
+    :mod:`aquachat.mission.fault_handling`).
+    """
 
     def __init__(
         self,
@@ -549,28 +227,32 @@ class _Executor:
         self.paths: list[PathRecord] = []
         self.replans: list[ReplanRecord] = []
         self.failure: str | None = None
-        n = len(scenario.rovs)
-        self.n = n
-        params = BlueROV2Params()
-        thr = ThrusterParams()
-        self.thr = thr
+        self.n = len(scenario.rovs)
+        self.thr = ThrusterParams()
         kmats = np.stack([r.K for r in scenario.rovs])
-        self.phys = Physics(n, params, thr, kmats, dt=cfg.dt, substeps=cfg.substeps)
-        pack = (
-            BLUEROV2_PACK
-            if cfg.battery_capacity_wh is None
-            else BatteryPack(nominal_voltage_v=14.8, capacity_ah=cfg.battery_capacity_wh / 14.8)
+        self.phys = Physics(self.n, BlueROV2Params(), self.thr, kmats, dt=cfg.dt,
+                            substeps=cfg.substeps)
+        self._init_health(faults)
+        self._init_rovs()
+        self._init_detection()
+        self._init_loop()
+        self.generation = 0
+        self.t = 0.0
+        self.total_estimate = max(
+            (estimate_duration(scenario, r.end_pos, r.actions, cfg) for r in self.rovs),
+            default=0.0,
         )
-        hotel = HOTEL_LOAD_W if cfg.hotel_w is None else cfg.hotel_w
-        self.rovs: list[_Rov] = []
-        self.tasks: list[TrackingTask] = []
-        self.batteries = []
-        # known (scenario-declared) and injected faults
-        declared = scenario_faults(scenario)
+
+    def _init_health(self, faults: Sequence[FaultSpec]) -> None:
+        """Known (scenario-declared) and injected faults; the plant and estimate models."""
+        n, sc = self.n, self.sc
         self.known_health = np.ones((n, N_THRUSTERS))
-        for f in declared:
-            self.known_health[scenario.rov_ids.index(f.rov), f.index] = f.health
-        self.injected = list(check_faults(faults, scenario))
+        for f in scenario_faults(sc):
+            self.known_health[sc.rov_ids.index(f.rov), f.index] = f.health
+        self.injected = list(check_faults(faults, sc))
+        self.next_fault = 0
+        self.next_fault_t = self.injected[0].at_s - 1e-9 if self.injected else math.inf
+        self.pending_known: list[tuple[float, FaultSpec]] = []
         self.true_health = self.known_health.copy()
         self.est_health = self.known_health.copy()
         # Effectiveness model of a degraded thruster (0 < d < 1): it delivers d times the lagged
@@ -582,7 +264,17 @@ class _Executor:
         self.cmd_scale = np.ones((n, N_THRUSTERS))
         self.degraded_true = False
         self.degraded_est = False
-        for i, rv in enumerate(scenario.rovs):
+
+    def _init_rovs(self) -> None:
+        """Per ROV: pose (facing its first ``move_to``), tracking task, health, state, pack."""
+        sc, cfg, plan = self.sc, self.cfg, self.plan
+        params = BlueROV2Params()
+        pack = _pack(cfg)
+        hotel = HOTEL_LOAD_W if cfg.hotel_w is None else cfg.hotel_w
+        self.rovs: list[RovState] = []
+        self.tasks: list[TrackingTask] = []
+        self.batteries: list[BatteryModel] = []
+        for i, rv in enumerate(sc.rovs):
             pos = np.array(rv.position, dtype=float)
             acts = plan[rv.id].actions if rv.id in plan.rovs else ()
             yaw0 = 0.0
@@ -591,324 +283,83 @@ class _Executor:
                 if math.hypot(d[0], d[1]) > 1e-6:
                     yaw0 = math.atan2(d[1], d[0])
             spec = VehicleSpec(HoldTrajectory(tuple(pos), yaw0), K=rv.K)
-            task = TrackingTask(spec, params, thr, cfg.dt)
-            self.tasks.append(task)
+            self.tasks.append(TrackingTask(spec, params, self.thr, cfg.dt))
             self.phys.set_pose(i, pos, yaw0)
             self._apply_true_health(i)
             self._set_estimate(i, self.known_health[i])
-            r = _Rov(i, rv.id, acts)
+            r = RovState(i, rv.id, acts)
             r.end_pos = pos.copy()
             r.end_yaw = yaw0
-            r.plan_battery = intent.start_battery(scenario, rv.id)
+            r.plan_battery = self.intent.start_battery(sc, rv.id)
             self.rovs.append(r)
             self.batteries.append(BatteryModel(pack, rv.battery, hotel))
-        self.detectors: list[Any] = []
-        self.telemetry: Any = None
-        if cfg.detection == "detector":
-            from aquachat.mission.detection import (
-                DetectorParams,
-                FaultDetector,
-                TelemetryModel,
-            )
+
+    def _init_detection(self) -> None:
+        """One telemetry model and one fault detector per ROV (``detection="detector"``)."""
+        cfg = self.cfg
+        self.detect = cfg.detection == "detector"
+        self.detectors = []
+        self.telemetry = None
+        if self.detect:
+            from aquachat.mission.detection import DetectorParams, FaultDetector
+            from aquachat.mission.telemetry import TelemetryModel
 
             dp = cfg.detector_params if cfg.detector_params is not None else DetectorParams()
             self.telemetry = TelemetryModel()
             self.detectors = [
-                FaultDetector(dp, cfg.dt * cfg.telemetry_every, thrusters=thr) for _ in range(n)
+                FaultDetector(dp, cfg.dt * cfg.telemetry_every, thrusters=self.thr)
+                for _ in range(self.n)
             ]
-        self.pending_known: list[tuple[float, FaultSpec]] = []
-        self.generation = 0
-        self.t = 0.0
-        self.total_estimate = max(
-            (_estimate_duration(scenario, r.end_pos, r.actions, cfg) for r in self.rovs),
-            default=0.0,
-        )
+
+    def _init_loop(self) -> None:
+        """Buffers of the per-step loop (commands, forces, power, parking, samples)."""
+        n, cfg, phys = self.n, self.cfg, self.phys
+        self.cmd = phys.command_buffer
+        self.tau_d = phys.disturbance_buffer
+        self.dem = np.zeros((n, 6))
+        self.ach = np.zeros((n, 6))
+        self.prev_cmd = np.zeros((n, 6))
+        self.gust = np.zeros((n, 2))
+        self.use_current = cfg.current is not None and cfg.current.active
+        self.power_acc = np.zeros(n)
+        self.since_power = 0
+        self.parked = np.zeros(n, dtype=bool)
+        self.park_eta = np.zeros((n, 6))
+        self.parked_idx: list[int] = []
+        self.active: list[RovState] = list(self.rovs)
+        self.changed = True
+        self.next_seg_t = -math.inf
+        flush_rows = max(1, int(round(cfg.record_flush_s / (cfg.dt * cfg.record_every))))
+        self.samples = SampleBuffer(self.sc.rov_ids, flush_rows, self.recorder)
+        self._build_lanes()
 
     # ------------------------------------------------------------------ events / helpers
     def event(self, t: float, rov: str | None, kind: str, **data: Any) -> None:
+        """Log an event at ``t`` (s) and hand it to the recorder."""
         ev = MissionEvent(float(t), rov, kind, data)
         self.events.append(ev)
         if self.recorder is not None:
             self.recorder.event(float(t), rov, kind, **data)
 
-    def ref_now(self, r: _Rov, t: float) -> tuple[NDArray[np.float64], float]:
+    def ref_now(self, r: RovState, t: float) -> tuple[NDArray[np.float64], float]:
+        """r's reference position (scenario frame, m) and yaw (rad) at ``t`` (s)."""
         task = self.tasks[r.i]
         pos, _, yaw, _ = task.trajectory.sample(t - task.trajectory_start)
         return np.array(pos, dtype=float), float(yaw)
 
     def capable(self, i: int) -> bool:
+        """ROV ``i`` keeps 4-DOF control with its estimated health (RULES rule 6)."""
         return is_capable(self.sc.rovs[i].K, self.est_health[i])
 
-    # ------------------------------------------------------------------ action sequencing
-    def next_action(self, r: _Rov, t: float) -> None:
-        """Start r's next action (or finish r) at time t."""
-        if r.pending is not None:
-            r.actions = r.pending
-            r.cursor = -1
-            r.pending = None
-        r.cursor += 1
-        if r.cursor >= len(r.actions):
-            self.finish(r, t)
-            return
-        a = r.actions[r.cursor]
-        self.changed = True
-        r.current_action = a
-        r.executed.append(a)
-        r.docked = False
-        self.event(t, r.id, "action_start", index=len(r.executed) - 1, action=a.kind,
-                   target=a.target)
-        if isinstance(a, MoveTo):
-            self.start_move(r, a, t)
-        else:
-            self.start_inspect(r, a, t)
-
-    def finish(self, r: _Rov, t: float) -> None:
-        self.changed = True
-        r.mode = _DONE
-        r.seg_end = math.inf
-        r.current_action = None
-        self.tasks[r.i].set_trajectory(HoldTrajectory(tuple(r.end_pos), r.end_yaw), t)
-        self.event(t, r.id, "done", station=r.final_station, docked=r.docked)
-
-    def start_move(self, r: _Rov, a: MoveTo, t: float) -> None:
-        goal = np.array(a.point, dtype=float)
-        start = r.end_pos.copy()
-        start[2] = min(start[2], 0.0)
-        child = self.path_rng.spawn(1)[0]
-        try:
-            path: Path = plan_path(start, goal, self.obstacles, self.bounds, child, self.cfg.rrt)
-        except PlanningError as err:
-            self.event(t, r.id, "blocked_path", target=a.target, error=str(err))
-            r.executed.pop()
-            r.mode = _IDLE
-            r.seg_end = math.inf
-            self.tasks[r.i].set_trajectory(HoldTrajectory(tuple(r.end_pos), r.end_yaw), t)
-            r.cursor -= 1
-            r.blocked += 1
-            if r.blocked > self.cfg.max_blocked_replans:
-                self.failure = (f"{r.id}: no path to {a.target} after {r.blocked - 1} replan(s) "
-                                f"(RRT*: {err})")
-                self.event(t, r.id, "replan_failed", reason="blocked_path", error=self.failure)
-                return
-            self.replan(t, "blocked_path", r)
-            return
-        except ValueError as err:
-            raise MissionError(f"{r.id}: move_to {a.target}: {err}") from err
-        r.blocked = 0
-        final_yaw = None
-        nxt = r.actions[r.cursor + 1] if r.cursor + 1 < len(r.actions) else None
-        if isinstance(nxt, InspectNet) and nxt.target == a.target:
-            final_yaw = self.make_helix(nxt, goal).start_yaw
-        speed = self.cfg.cruise_speed if self.capable(r.i) else min(
-            self.cfg.cruise_speed, self.cfg.incapable_speed)
-        leg = TrapezoidalPolylineTrajectory(
-            path.waypoints, speed, self.cfg.accel, final_yaw=final_yaw, initial_yaw=r.end_yaw,
-        )
-        traj: Trajectory = leg
-        turn = abs((leg.sample(0.0)[2] - r.end_yaw + math.pi) % (2.0 * math.pi) - math.pi)
-        if turn > 0.05:  # face the direction of travel first (peak rate 1.5 x turn_rate)
-            traj = SequenceTrajectory([
-                _TurnInPlace(start, r.end_yaw, leg.sample(0.0)[2], turn / self.cfg.turn_rate),
-                leg,
-            ])
-        self.paths.append(PathRecord(r.id, a.target, t, np.array(path.raw_waypoints),
-                                     np.array(path.waypoints)))
-        self.event(t, r.id, "path", target=a.target, length_m=self.paths[-1].length_m,
-                   raw_length_m=self.paths[-1].raw_length_m,
-                   raw=np.round(path.raw_waypoints, 6).tolist(),
-                   shortened=np.round(path.waypoints, 6).tolist())
-        self.tasks[r.i].set_trajectory(traj, t)
-        r.mode = _MOVE
-        r.goal = goal
-        r.hold_since = None
-        r.seg_start = t
-        r.seg_end = t + traj.duration
-        r.end_pos = goal.copy()
-        r.end_yaw = float(leg.sample(leg.duration)[2])
-
-    def make_helix(self, a: InspectNet, at: NDArray[np.float64]) -> HelixTrajectory:
-        c = self.sc.cage_by_id[a.target]
-        theta0 = math.atan2(at[1] - c.y, at[0] - c.x)
-        return HelixTrajectory(
-            center=(c.x, c.y), radius=float(a.distance), z_top=c.net_top, z_bottom=c.net_bottom,
-            pitch=self.cfg.helix_pitch, speed=self.cfg.helix_speed, direction=a.direction,
-            theta0=theta0, ccw=self.cfg.helix_ccw,
-        )
-
-    def start_inspect(self, r: _Rov, a: InspectNet, t: float) -> None:
-        helix = self.make_helix(a, r.end_pos)
-        parts: list[Trajectory] = []
-        gap = float(np.linalg.norm(helix.start - r.end_pos))
-        if gap > 1e-6:
-            parts.append(TrapezoidalPolylineTrajectory(
-                np.vstack([r.end_pos, helix.start]), self.cfg.cruise_speed, self.cfg.accel,
-                final_yaw=helix.start_yaw, initial_yaw=r.end_yaw))
-        parts.append(helix)
-        traj: Trajectory = parts[0] if len(parts) == 1 else SequenceTrajectory(parts)
-        self.tasks[r.i].set_trajectory(traj, t)
-        r.mode = _INSPECT
-        r.helix = helix
-        r.seg_start = t
-        r.seg_end = t + traj.duration
-        end, _, yaw, _ = helix.sample(helix.duration)
-        r.end_pos = np.array(end, dtype=float)
-        r.end_yaw = float(yaw)
-
-    def on_segment_time(self, r: _Rov, t: float) -> None:
-        """Called once t >= r.seg_end: arrival checks and action completion."""
-        if r.mode == _INSPECT:
-            a = r.current_action
-            assert isinstance(a, InspectNet)
-            r.cages_done.append(a.target)
-            r.plan_battery -= self.sc.rules.inspection_cost
-            self.event(t, r.id, "action_end", index=len(r.executed) - 1, action=a.kind,
-                       target=a.target)
-            r.mode = _IDLE
-            if not self.check_battery(r, t):
-                self.next_action(r, t)
-            return
-        if r.mode == _HOLD:  # recharge hold finished
-            self.next_action(r, t)
-            return
-        if r.mode != _MOVE:
-            r.seg_end = math.inf
-            return
-        a = r.current_action
-        assert isinstance(a, MoveTo) and r.goal is not None
-        pos = ned_to_scenario_position(self.phys.eta[r.i, :3])
-        dist = float(np.linalg.norm(pos - r.goal))
-        if dist > self.cfg.arrival_tolerance_m:
-            if r.hold_since is None:
-                r.hold_since = t
-            if t - r.hold_since < self.cfg.arrival_timeout_s:
-                r.seg_end = t + 0.2  # check again in 0.2 s
-                return
-            self.event(t, r.id, "arrival_timeout", target=a.target, distance_m=dist)
-        self.event(t, r.id, "action_end", index=len(r.executed) - 1, action=a.kind,
-                   target=a.target, distance_m=dist)
-        seg_len = self.paths[-1].length_m if self.paths else 0.0
-        r.plan_battery -= self.sc.rules.move_cost_per_m * seg_len
-        if a.is_docking:
-            r.final_station = a.target
-            r.docked = True
-            self.event(t, r.id, "docked", station=a.target)
-            last = r.cursor + 1 >= len(r.actions) and r.pending is None
-            if not last:
-                self.recharge(r, t)
-                if self.cfg.recharge_time_s > 0:
-                    r.mode = _HOLD
-                    r.seg_end = t + self.cfg.recharge_time_s
-                    self.tasks[r.i].set_trajectory(HoldTrajectory(tuple(r.end_pos), r.end_yaw), t)
-                    return
-        r.mode = _IDLE
-        if not self.check_battery(r, t):
-            self.next_action(r, t)
-
-    def recharge(self, r: _Rov, t: float) -> None:
-        self.batteries[r.i].recharge(100.0)
-        r.plan_battery = max(r.plan_battery, self.sc.rules.recharge_level)
-        self.event(t, r.id, "recharged", battery_pct=self.batteries[r.i].soc_pct)
-
-    def check_battery(self, r: _Rov, t: float) -> bool:
-        """Replan when the physical SoC is below the plan level minus the margin (True then)."""
-        if not self.cfg.replan_on_battery or r.battery_checked == len(r.executed):
-            return False
-        if r.cursor + 1 >= len(r.actions) and r.pending is None:
-            return False  # the last action: nothing left to replan
-        soc = self.batteries[r.i].soc_pct
-        if soc >= r.plan_battery - self.cfg.battery_margin_pct:
-            return False
-        r.battery_checked = len(r.executed)
-        self.event(t, r.id, "battery_below_plan", battery_pct=soc,
-                   plan_battery_pct=r.plan_battery)
-        r.plan_battery = soc
-        self.replan(t, "battery", r)
-        return True
-
-    # ------------------------------------------------------------------ faults
-    def inject(self, f: FaultSpec, t: float) -> None:
-        i = self.sc.rov_ids.index(f.rov)
-        self.true_health[i, f.index] = f.health
-        self._apply_true_health(i)
-        self.event(t, f.rov, "fault_injected", thruster=f.thruster, health=f.health)
-        if self.cfg.detection == "known":
-            self.pending_known.append((t + self.cfg.known_fault_delay_s, f))
-
-    def _apply_true_health(self, i: int) -> None:
-        """Plant side: failed thrusters cut, degraded ones deliver d times their command."""
-        d = self.true_health[i]
-        self.phys.set_health(i, np.where(d > 0.0, 1.0, 0.0))
-        self.efficiency[i] = np.where(d > 0.0, d, 1.0)
-        self.degraded_true = bool(np.any(self.efficiency != 1.0))
-
-    def _set_estimate(self, i: int, est: NDArray[np.float64]) -> None:
-        """Controller side: allocate delivered thrust within est * limits, command u / est."""
-        self.est_health[i] = est
-        self.tasks[i].set_health_estimate(est)
-        self.cmd_scale[i] = np.where((est > 0.0) & (est < 1.0), 1.0 / np.maximum(est, 1e-12),
-                                     1.0)
-        self.degraded_est = bool(np.any(self.cmd_scale != 1.0))
-
-    def _refine_estimate(self, i: int, health: NDArray[np.float64]) -> None:
-        """Adopt the detector's refined effectiveness of thrusters already declared degraded
-        (changes above :data:`REFINE_STEP` only; no replan: capability does not change)."""
-        est = self.est_health[i]
-        mask = (est > 0.0) & (est < 1.0) & (health > 0.0) & (np.abs(health - est) > REFINE_STEP)
-        if np.any(mask):
-            new = est.copy()
-            new[mask] = np.minimum(health[mask], self.known_health[i][mask])
-            self._set_estimate(i, new)
-
-    def on_detection(self, i: int, t: float, thruster: int, health: float, kind: str) -> None:
-        r = self.rovs[i]
-        est = self.est_health[i].copy()
-        est[thruster - 1] = min(health, self.known_health[i, thruster - 1])
-        self._set_estimate(i, est)
-        self.event(t, r.id, "fault_detected", thruster=thruster, health_estimate=health,
-                   detection=kind)
-        if r.mode == _DONE and r.docked:
-            return  # a docked ROV with nothing to do: the new health matters at the next replan
-        self.replan(t, "fault", r)
-
     # ------------------------------------------------------------------ replanning
-    def replan(self, t: float, reason: str, trigger: _Rov) -> None:
+    def replan(self, t: float, reason: str, trigger: RovState) -> None:
+        """Freeze the state, ask the replanner, validate its plan and install it (a failure
+        ends the mission)."""
         if self.failure is not None:
             return
         self.generation += 1
         gen = self.generation
-        positions: dict[str, tuple[float, float, float]] = {}
-        batteries: dict[str, float] = {}
-        health: dict[str, tuple[float, ...]] = {}
-        done = [c for r in self.rovs for c in r.cages_done]
-        in_progress: dict[str, str] = {}
-        docked_at: dict[str, str] = {}
-        finishing: set[int] = set()
-        for r in self.rovs:
-            health[r.id] = tuple(float(v) for v in self.est_health[r.i])
-            cap = self.capable(r.i)
-            bat = r.plan_battery
-            if r.mode == _INSPECT and cap:
-                a = r.current_action
-                assert isinstance(a, InspectNet)
-                positions[r.id] = tuple(float(v) for v in r.end_pos)  # type: ignore[assignment]
-                in_progress[r.id] = a.target
-                done.append(a.target)
-                bat -= self.sc.rules.inspection_cost
-                finishing.add(r.i)
-            elif r.docked and r.mode in (_DONE, _HOLD) and r.final_station is not None:
-                st = self.sc.station_by_id[r.final_station]
-                positions[r.id] = st.position
-                docked_at[r.id] = st.id
-                bat = max(bat, self.sc.rules.recharge_level)
-            else:
-                pos, _ = self.ref_now(r, t)
-                positions[r.id] = (float(pos[0]), float(pos[1]), min(float(pos[2]), 0.0))
-            batteries[r.id] = bat
-        state = MissionState(
-            scenario=self.sc, intent=self.intent, t_s=float(t), reason=reason,
-            trigger_rov=trigger.id, positions=positions, batteries=batteries, health=health,
-            cages_done=tuple(done), cages_in_progress=in_progress, docked_at=docked_at,
-        )
+        state, finishing = self._freeze_state(t, reason, trigger)
         try:
             new_plan = self.replanner(state)
             if not isinstance(new_plan, Plan):
@@ -922,6 +373,52 @@ class _Executor:
         self.event(t, trigger.id, "replan", reason=reason,
                    plan={k: [a.kind + ":" + a.target for a in v.actions]
                          for k, v in new_plan.items()})
+        self._install_plan(t, new_plan, state, finishing, gen)
+
+    def _freeze_state(self, t: float, reason: str,
+                      trigger: RovState) -> tuple[MissionState, set[int]]:
+        """The mission state at ``t`` for the replanner, and the ROVs that finish their helix
+        first (indices): an inspecting, capable ROV counts as at its helix end."""
+        positions: dict[str, tuple[float, float, float]] = {}
+        batteries: dict[str, float] = {}
+        health: dict[str, tuple[float, ...]] = {}
+        done = [c for r in self.rovs for c in r.cages_done]
+        in_progress: dict[str, str] = {}
+        docked_at: dict[str, str] = {}
+        finishing: set[int] = set()
+        for r in self.rovs:
+            health[r.id] = tuple(float(v) for v in self.est_health[r.i])
+            cap = self.capable(r.i)
+            bat = r.plan_battery
+            if r.mode == INSPECT and cap:
+                a = r.current_action
+                assert isinstance(a, InspectNet)
+                positions[r.id] = tuple(float(v) for v in r.end_pos)  # type: ignore[assignment]
+                in_progress[r.id] = a.target
+                done.append(a.target)
+                bat -= self.sc.rules.inspection_cost
+                finishing.add(r.i)
+            elif r.docked and r.mode in (DONE, HOLD) and r.final_station is not None:
+                st = self.sc.station_by_id[r.final_station]
+                positions[r.id] = st.position
+                docked_at[r.id] = st.id
+                bat = max(bat, self.sc.rules.recharge_level)
+            else:
+                pos, _ = self.ref_now(r, t)
+                positions[r.id] = (float(pos[0]), float(pos[1]), min(float(pos[2]), 0.0))
+            batteries[r.id] = bat
+        state = MissionState(
+            scenario=self.sc, intent=self.intent, t_s=float(t), reason=reason,
+            trigger_rov=trigger.id, positions=positions, batteries=batteries, health=health,
+            cages_done=tuple(done), cages_in_progress=in_progress, docked_at=docked_at,
+        )
+        return state, finishing
+
+    def _install_plan(self, t: float, new_plan: Plan, state: MissionState, finishing: set[int],
+                      gen: int) -> None:
+        """Hand each ROV its part of ``new_plan`` at ``t``: a finishing ROV after its helix,
+        every other at once (an incapable inspecting ROV aborts its helix)."""
+        docked_at = state.docked_at
         for r in self.rovs:
             if self.generation != gen or self.failure is not None:
                 return  # a nested replan (a blocked path while installing) superseded this one
@@ -929,12 +426,12 @@ class _Executor:
             if r.i in finishing:
                 r.pending = acts
                 continue
-            if r.mode == _INSPECT:  # incapable: abort the helix
+            if r.mode == INSPECT:  # incapable: abort the helix
                 a = r.current_action
                 self.event(t, r.id, "aborted", action="inspect_net",
                            target=None if a is None else a.target)
             if r.id in docked_at:
-                r.plan_battery = batteries[r.id]
+                r.plan_battery = state.batteries[r.id]
                 if acts:
                     self.recharge(r, t)
             pos, yaw = self.ref_now(r, t)
@@ -946,202 +443,190 @@ class _Executor:
             r.actions = acts
             r.cursor = -1
             r.pending = None
-            if r.mode == _DONE and not acts:
+            if r.mode == DONE and not acts:
                 continue
-            r.mode = _IDLE
+            r.mode = IDLE
             self.next_action(r, t)
         self.total_estimate = t + max(
-            (_estimate_duration(self.sc, r.end_pos, r.actions[max(r.cursor, 0):], self.cfg)
+            (estimate_duration(self.sc, r.end_pos, r.actions[max(r.cursor, 0):], self.cfg)
              for r in self.rovs), default=0.0)
 
-    # ------------------------------------------------------------------ main loop
+    # ------------------------------------------------------------------ the per-step loop
     def run(self) -> MissionResult:
+        """Fly the mission to its end: one control step of every ROV per iteration."""
         cfg = self.cfg
         wall0 = time.perf_counter()
-        n = self.n
-        phys = self.phys
-        tasks = self.tasks
-        rovs = self.rovs
         dt = cfg.dt
-        cmd = phys.command_buffer
-        dem = np.zeros((n, 6))
-        ach = np.zeros((n, 6))
-        refs = np.zeros((n, 8))
-        extra = np.zeros((n, 4))
-        power_acc = np.zeros(n)
-        cap = 4096
-        buf = np.zeros((n, cap, _NCOL))
-        n_rec = 0
-        n_flushed = 0
-        flush_rows = max(1, int(round(cfg.record_flush_s / (dt * cfg.record_every))))
-        tau_d = phys.disturbance_buffer
-        cur = cfg.current
-        use_current = cur is not None and cur.active
-        gust = np.zeros((n, 2))
-        faults = self.injected
-        fi = 0
-        next_fault_t = faults[0].at_s - 1e-9 if faults else math.inf
-        next_seg_t = -math.inf
         max_steps = int(math.ceil(cfg.max_time_s / dt))
         rec_every = cfg.record_every
-        detect = self.cfg.detection == "detector"
-        tel_every = cfg.telemetry_every
-        detectors = self.detectors
-        tel = self.telemetry
-        tel_rng = self.tel_rng
-        since_power = 0
+        progress = self.progress
         progress_every = max(1, int(round(1.0 / dt)))
-        for r in rovs:
-            self.event(0.0, r.id, "start", position=[float(v) for v in r.end_pos],
-                       battery_pct=self.batteries[r.i].soc_pct, plan_battery_pct=r.plan_battery)
-            if r.mode == _IDLE and r.cursor == -1 and self.failure is None:
-                self.next_action(r, 0.0)
+        self._start()
         k = 0
-        ended = False
-        diverged = False
-        prev_cmd = np.zeros((n, 6))
-        parked = np.zeros(n, dtype=bool)
-        park_eta = np.zeros((n, 6))
-        parked_idx: list[int] = []
-        active = list(rovs)
-        self.changed = True
         while True:
             t = k * dt
-            # faults whose onset has come
-            if t >= next_fault_t:
-                while fi < len(faults) and faults[fi].at_s <= t + 1e-9:
-                    self.inject(faults[fi], t)
-                    fi += 1
-                next_fault_t = faults[fi].at_s - 1e-9 if fi < len(faults) else math.inf
-            # detection: telemetry of the thrust produced over the last step
+            if t >= self.next_fault_t:
+                self.inject_due(t)
             if k > 0:
-                if detect and k % tel_every == 0:
-                    for r in active:
-                        i = r.i
-                        tm = tel.measure(phys.thrust[i], prev_cmd[i], self.true_health[i],
-                                         tel_rng)
-                        for d in detectors[i].update(t, prev_cmd[i], tm):
-                            if self.known_health[i, d.index] < 1.0 and d.kind == "failed":
-                                continue
-                            if d.health_estimate < self.est_health[i, d.index] - 1e-9:
-                                self.on_detection(i, t, d.thruster, d.health_estimate, d.kind)
-                        if self.degraded_est:
-                            self._refine_estimate(i, detectors[i].health)
-                elif self.pending_known:
-                    due = [p for p in self.pending_known if p[0] <= t + 1e-9]
-                    if due:
-                        self.pending_known = [p for p in self.pending_known if p[0] > t + 1e-9]
-                        for _, f in due:
-                            i = self.sc.rov_ids.index(f.rov)
-                            self.on_detection(i, t, f.thruster, f.health, "known")
-            # action sequencing
-            if t >= next_seg_t or self.changed:
-                for r in rovs:
-                    if t >= r.seg_end - 1e-9:
-                        self.on_segment_time(r, t)
-                next_seg_t = min(r.seg_end for r in rovs) - 1e-9
+                self.detect_step(k, t)
+            if t >= self.next_seg_t or self.changed:
+                self.sequence_step(t)
             changed = self.changed
             if changed:
                 self.changed = False
-                for r in rovs:
-                    p = r.mode == _DONE and r.docked and cfg.park_when_done
-                    if p and not parked[r.i]:
-                        park_eta[r.i] = phys.eta[r.i]
-                        phys.nu[r.i] = 0.0
-                        phys.thrust[r.i] = 0.0
-                    parked[r.i] = p
-                parked_idx = [int(i) for i in np.flatnonzero(parked)]
-                active = [r for r in rovs if not parked[r.i]]
-            if self.failure is not None:
-                ended = True
-            elif changed and all(r.mode == _DONE for r in rovs):
-                ended = True
-            elif k >= max_steps:
-                self.failure = f"time limit {cfg.max_time_s:g} s reached"
-                self.event(t, None, "time_limit", max_time_s=cfg.max_time_s)
-                ended = True
-            # control (a parked ROV: no command, frozen state)
-            for i in range(n):
-                if parked[i]:
-                    cmd[i] = 0.0
-                    dem[i] = 0.0
-                    ach[i] = 0.0
-                    continue
-                tasks[i].command_into(phys.eta[i], phys.nu[i], t, cmd[i], dem[i], ach[i])
-                if self.degraded_est:
-                    cmd[i] *= self.cmd_scale[i]  # ESC command for the estimated effectiveness
+                self._update_parking()
+            ended = self._ended(k, t, changed, max_steps)
+            self._control(t)
             if k % rec_every == 0 or ended:
-                if since_power:
-                    for r in rovs:
-                        if not parked[r.i]:
-                            self.batteries[r.i].step(power_acc[r.i] / since_power,
-                                                     since_power * dt)
-                    power_acc[:] = 0.0
-                    since_power = 0
-                if n_rec == cap:
-                    cap *= 2
-                    nb = np.zeros((n, cap, _NCOL))
-                    nb[:, :n_rec] = buf[:, :n_rec]
-                    buf = nb
-                for r in rovs:
-                    if not parked[r.i]:
-                        refs[r.i] = tasks[r.i].ref  # the reference of this step's command
-                    extra[r.i, 0] = self.batteries[r.i].soc_pct
-                    extra[r.i, 1] = r.exec_index
-                    extra[r.i, 2] = r.plan_battery
-                    extra[r.i, 3] = r.phase
-                _store(buf, n_rec, t, phys.eta, phys.nu, refs, cmd, phys.thrust,
-                       self.true_health, self.est_health, extra, dem, ach)
-                n_rec += 1
-                if self.recorder is not None and n_rec - n_flushed >= flush_rows:
-                    self.append_records(buf, n_flushed, n_rec)
-                    n_flushed = n_rec
+                self._drain_batteries()
+                self._record(t)
             if ended:
                 break
-            if self.progress is not None and k % progress_every == 0:
-                self.progress(t, max(self.total_estimate, t))
-            if use_current:
-                assert cur is not None
-                cur.disturbance_into(phys.eta, gust, dt, self.cur_rng, tau_d)
-            if detect:
-                prev_cmd[:] = cmd
-            if self.degraded_true:
-                cmd *= self.efficiency  # what degraded propellers deliver of their command
-            try:
-                phys.step(cmd, tau_d)
-            except SimulationDivergedError as err:
-                self.failure = f"simulation diverged: {err}"
-                self.event(phys.time, None, "diverged", error=str(err))
-                diverged = True
-                ended = True
-            if parked_idx:
-                for i in parked_idx:
-                    phys.eta[i] = park_eta[i]
-                    phys.nu[i] = 0.0
-                    phys.thrust[i] = 0.0
-            _add_power(phys.thrust, power_acc)
-            since_power += 1
+            if progress is not None and k % progress_every == 0:
+                progress(t, max(self.total_estimate, t))
+            diverged = self._advance_plant()
             k += 1
             if diverged:
                 break
-        if self.recorder is not None and n_rec > n_flushed:
-            self.append_records(buf, n_flushed, n_rec)
+        self.samples.flush()
         sim_time = k * dt
         wall = time.perf_counter() - wall0
-        if self.progress is not None:
-            self.progress(sim_time, sim_time)
-        return self.result(buf[:, :n_rec], sim_time, wall)
+        if progress is not None:
+            progress(sim_time, sim_time)
+        return self.result(self.samples.samples, sim_time, wall)
 
-    def append_records(self, buf: NDArray[np.float64], a: int, b: int) -> None:
-        for rv in self.rovs:
-            self.recorder.append(rv.id, **record_columns(buf[rv.i, a:b]))
+    def _start(self) -> None:
+        """Start events; every ROV begins its first action at t = 0."""
+        for r in self.rovs:
+            self.event(0.0, r.id, "start", position=[float(v) for v in r.end_pos],
+                       battery_pct=self.batteries[r.i].soc_pct, plan_battery_pct=r.plan_battery)
+            if r.mode == IDLE and r.cursor == -1 and self.failure is None:
+                self.next_action(r, 0.0)
+        self.changed = True
+
+    def _update_parking(self) -> None:
+        """Park the ROVs docked at their final station (``park_when_done``): state frozen, no
+        thrust, no control or detection; un-park those given new work."""
+        phys = self.phys
+        parked = self.parked
+        park = self.cfg.park_when_done
+        for r in self.rovs:
+            p = r.mode == DONE and r.docked and park
+            if p and not parked[r.i]:
+                self.park_eta[r.i] = phys.eta[r.i]
+                phys.nu[r.i] = 0.0
+                phys.thrust[r.i] = 0.0
+            parked[r.i] = p
+        self.parked_idx = [int(i) for i in np.flatnonzero(parked)]
+        self.active = [r for r in self.rovs if not parked[r.i]]
+        self._build_lanes()
+
+    def _ended(self, k: int, t: float, changed: bool, max_steps: int) -> bool:
+        """The mission ends at step ``k``: a failure, every ROV done, or the time limit."""
+        if self.failure is not None:
+            return True
+        if changed and all(r.mode == DONE for r in self.rovs):
+            return True
+        if k >= max_steps:
+            self.failure = f"time limit {self.cfg.max_time_s:g} s reached"
+            self.event(t, None, "time_limit", max_time_s=self.cfg.max_time_s)
+            return True
+        return False
+
+    def _control(self, t: float) -> None:
+        """Thrust commands of this step (a parked ROV: none), ESC-scaled for the estimated
+        effectiveness of degraded thrusters."""
+        if self.phys.eta is not self._lanes_eta:
+            self._build_lanes()  # the plant replaced its state arrays: fresh row views
+        degraded = self.degraded_est
+        for parked, command_into, eta, nu, cmd, dem, ach, scale in self._lanes:
+            if parked:
+                cmd[:] = 0.0
+                dem[:] = 0.0
+                ach[:] = 0.0
+                continue
+            command_into(eta, nu, t, cmd, dem, ach)
+            if degraded:
+                cmd *= scale  # ESC command for the estimated effectiveness
+
+    def _build_lanes(self) -> None:
+        """Per ROV, in index order: parked flag, bound control method and (6,) row views of
+        the state, command, force and ESC-scale arrays (so the step loop slices nothing)."""
+        phys = self.phys
+        self._lanes_eta = phys.eta
+        self._lanes = [
+            (bool(self.parked[i]), task.command_into, phys.eta[i], phys.nu[i], self.cmd[i],
+             self.dem[i], self.ach[i], self.cmd_scale[i])
+            for i, task in enumerate(self.tasks)
+        ]
+        self.build_telemetry_lanes()
+
+    def _drain_batteries(self) -> None:
+        """Draw the mean thruster power since the last drain (plus the hotel load) from every
+        unparked ROV's pack."""
+        steps = self.since_power
+        if not steps:
+            return
+        dt = self.cfg.dt
+        acc = self.power_acc
+        for r in self.rovs:
+            if not self.parked[r.i]:
+                self.batteries[r.i].step(acc[r.i] / steps, steps * dt)
+        acc[:] = 0.0
+        self.since_power = 0
+
+    def _record(self, t: float) -> None:
+        """Store one sample per ROV at ``t`` (s)."""
+        samples = self.samples
+        refs, extra = samples.refs, samples.extra
+        parked = self.parked
+        for r in self.rovs:
+            i = r.i
+            if not parked[i]:
+                refs[i] = self.tasks[i].ref  # the reference of this step's command
+            extra[i, 0] = self.batteries[i].soc_pct
+            extra[i, 1] = r.exec_index
+            extra[i, 2] = r.plan_battery
+            extra[i, 3] = r.phase
+        phys = self.phys
+        samples.store(t, phys.eta, phys.nu, self.cmd, phys.thrust, self.true_health,
+                      self.est_health, self.dem, self.ach)
+
+    def _advance_plant(self) -> bool:
+        """One plant step (current, degraded propellers, RK4), parked ROVs held, power summed;
+        True when the simulation diverged (the failure is set)."""
+        phys = self.phys
+        cmd = self.cmd
+        if self.use_current:
+            cur = self.cfg.current
+            assert cur is not None
+            cur.disturbance_into(phys.eta, self.gust, self.cfg.dt, self.cur_rng, self.tau_d)
+        if self.detect:
+            self.prev_cmd[:] = cmd
+        if self.degraded_true:
+            cmd *= self.efficiency  # what degraded propellers deliver of their command
+        diverged = False
+        try:
+            phys.step(cmd, self.tau_d)
+        except SimulationDivergedError as err:
+            self.failure = f"simulation diverged: {err}"
+            self.event(phys.time, None, "diverged", error=str(err))
+            diverged = True
+        for i in self.parked_idx:
+            phys.eta[i] = self.park_eta[i]
+            phys.nu[i] = 0.0
+            phys.thrust[i] = 0.0
+        _add_thruster_power(phys.thrust, self.power_acc)
+        self.since_power += 1
+        return diverged
 
     # ------------------------------------------------------------------ result
     def result(self, buf: NDArray[np.float64], sim_time: float, wall: float) -> MissionResult:
+        """The :class:`MissionResult` of the run from its samples ``buf`` (n, M, NCOL)."""
         outcomes: dict[str, RovOutcome] = {}
         for r in self.rovs:
             b = buf[r.i]
-            sim = _sim_result(b)
+            sim = sim_result(b)
             trace = RovTrace(sim, b[:, 35:41].copy(), b[:, 41].copy(), b[:, 43].copy(),
                              b[:, 42].astype(np.int64))
             clearance = (
@@ -1155,7 +640,7 @@ class _Executor:
                 cages_inspected=tuple(r.cages_done),
                 executed=tuple(r.executed),
                 final_station=r.final_station,
-                docked=r.mode == _DONE and (r.docked or not r.executed),
+                docked=r.mode == DONE and (r.docked or not r.executed),
                 energy_wh=float(bat.energy_used_wh),
                 battery_end_pct=float(bat.soc_pct),
                 min_clearance_m=clearance,
@@ -1189,65 +674,13 @@ class _Executor:
             wall_time_s=wall,
             intent=self.intent,
         )
-        metrics = _metrics(res)
+        metrics = result_metrics(res)
         if failure is None and metrics.n_collisions:
             bad = [r.rov_id for r in metrics.rovs if r.collided]
             failure = f"closer to a net than the body radius: {', '.join(bad)}"
         self.event(sim_time, None, "mission_end", success=failure is None, failure=failure)
         return replace(res, metrics=metrics, success=failure is None, failure=failure,
                        events=tuple(self.events))
-
-
-def _sim_result(b: NDArray[np.float64]) -> SimResult:
-    return SimResult(
-        t=b[:, 0].copy(),
-        position=ned_to_scenario_position(b[:, 1:4]),
-        yaw=ned_to_scenario_yaw(b[:, 6]),
-        roll=b[:, 4].copy(),
-        pitch=b[:, 5].copy(),
-        body_velocity=b[:, 7:13].copy(),
-        reference_position=ned_to_scenario_position(b[:, 13:16]),
-        reference_yaw=ned_to_scenario_yaw(b[:, 16]),
-        thrust_cmd=b[:, 17:23].copy(),
-        thrust=b[:, 23:29].copy(),
-        tau_demand=b[:, 44:50].copy(),
-        tau_achieved=b[:, 50:56].copy(),
-        health=b[:, 29:35].copy(),
-    )
-
-
-def record_columns(b: NDArray[np.float64]) -> dict[str, NDArray[Any]]:
-    """Stored samples (M, _NCOL) of one ROV as the run record's standard columns
-    (:data:`aquachat.mission.records.DEFAULT_COLUMNS`; scenario frame)."""
-    pos = ned_to_scenario_position(b[:, 1:4])
-    ref = ned_to_scenario_position(b[:, 13:16])
-    yaw = ned_to_scenario_yaw(b[:, 6])
-    ref_yaw = ned_to_scenario_yaw(b[:, 16])
-    cols: dict[str, NDArray[Any]] = {
-        "t": b[:, 0].copy(),
-        "x": pos[:, 0], "y": pos[:, 1], "z": pos[:, 2],
-        "roll": b[:, 4].copy(), "pitch": b[:, 5].copy(), "yaw": yaw,
-    }
-    for j, name in enumerate(("u", "v", "w", "p", "q", "r")):
-        cols[name] = b[:, 7 + j].copy()
-    cols.update({"ref_x": ref[:, 0], "ref_y": ref[:, 1], "ref_z": ref[:, 2], "ref_yaw": ref_yaw})
-    cols.update({
-        "err_x": ref[:, 0] - pos[:, 0], "err_y": ref[:, 1] - pos[:, 1],
-        "err_z": ref[:, 2] - pos[:, 2],
-        "err_yaw": (ref_yaw - yaw + math.pi) % (2 * math.pi) - math.pi,
-    })
-    for j in range(N_THRUSTERS):
-        cols[f"thrust_cmd_{j + 1}"] = b[:, 17 + j].copy()
-    for j in range(N_THRUSTERS):
-        cols[f"thrust_{j + 1}"] = b[:, 23 + j].copy()
-    for j in range(N_THRUSTERS):
-        cols[f"health_true_{j + 1}"] = b[:, 29 + j].copy()
-    for j in range(N_THRUSTERS):
-        cols[f"health_est_{j + 1}"] = b[:, 35 + j].copy()
-    cols["battery_pct"] = b[:, 41].copy()
-    cols["action_index"] = b[:, 42].astype(np.int64)
-    cols["phase"] = np.array([PHASES[int(c)] for c in b[:, 56]], dtype=object)
-    return cols
 
 
 def run_mission(
@@ -1315,88 +748,3 @@ def run_mission(
     rp = replanner if replanner is not None else ExactReplanner(cfg.replan_time_limit_s)
     ex = _Executor(scenario, plan, intent, faults, rng, cfg, rp, recorder, progress)
     return ex.run()
-
-
-def _metrics(result: MissionResult) -> MissionMetrics:
-    """:class:`~aquachat.mission.metrics.MissionMetrics` of a run (coverage from the traces)."""
-    sc = result.scenario
-    obstacles = obstacles_from_scenario(sc)
-    per_rov = []
-    covs = []
-    for rov_id, o in result.rovs.items():
-        sim = o.trace.sim
-        cov = NetCoverage.from_scenario(sc)
-        if sim.t.size:
-            cov.update(sim.position, sim.yaw)
-        covs.append(cov)
-        intended_station = next(
-            (a.target for a in reversed(o.executed) if isinstance(a, MoveTo) and a.is_docking),
-            None,
-        )
-        per_rov.append(rov_metrics(
-            rov_id, sim.t, sim.position, sim.yaw, sim.reference_position, sim.reference_yaw,
-            sim.thrust, obstacles,
-            intended_cages=o.cages_inspected,
-            cages_inspected=o.cages_inspected,
-            coverage={c: cov.fraction_of(c) for c in o.cages_inspected},
-            docked_at=o.final_station if o.docked else None,
-            intended_station=intended_station,
-            soc_pct=o.trace.battery_pct,
-        ))
-    merged = covs[0].merge(covs[1:]) if covs else None
-    coverage = tuple(merged.fraction.items()) if merged is not None else ()
-    return MissionMetrics(tuple(per_rov), coverage=coverage)
-
-
-def battery_comparisons(result: MissionResult) -> dict[str, BatteryComparison]:
-    """Plan-level battery (RULES.md: 25 % per inspection) beside the physical state of charge, at
-    the end of every action each ROV completed (RULES.md section 3.5 rollout of those actions from
-    the plan's start level; an inspection aborted by a fault is left out, the plan model having
-    no partial inspection). ROV id -> :class:`~aquachat.mission.battery.BatteryComparison`."""
-    intent = result.intent or MissionIntent.inspect_all(result.scenario)
-    out: dict[str, BatteryComparison] = {}
-    for rov_id, o in result.rovs.items():
-        ends = [(float(e.t), int(e.data["index"])) for e in result.events_of("action_end", rov_id)]
-        done = [o.executed[k] for _, k in ends if 0 <= k < len(o.executed)]
-        ro = rollout(result.scenario, rov_id, done, intent.start_battery(result.scenario, rov_id))
-        out[rov_id] = compare_battery(ro, o.trace.sim.t, o.trace.battery_pct,
-                                      [t for t, _ in ends])
-    return out
-
-
-def mission_summary(result: MissionResult) -> dict[str, Any]:
-    """The run record's ``summary.json`` content: the metrics' dict plus the executor's view
-    (success, failure, replans, per-ROV docking and energy)."""
-    doc: dict[str, Any] = {}
-    if result.metrics is not None:
-        doc.update(result.metrics.to_dict())
-    ex = result.summary()
-    doc["success"] = result.success
-    doc["failure"] = result.failure
-    doc["sim_time_s"] = result.sim_time_s
-    doc["min_clearance_m"] = result.min_clearance_m
-    doc["real_time_factor"] = result.real_time_factor
-    doc["n_replans"] = len(result.replans)
-    rovs = doc.get("rovs")
-    merged: dict[str, Any] = {}
-    metric_rovs = {}
-    if isinstance(rovs, list):
-        metric_rovs = {r.get("rov_id"): r for r in rovs if isinstance(r, dict)}
-    elif isinstance(rovs, dict):
-        metric_rovs = dict(rovs)
-    for rov_id, entry in ex["rovs"].items():
-        m = dict(metric_rovs.get(rov_id, {}))
-        m.update(entry)
-        m["docked_at"] = entry["final_station"] if entry["docked"] else None
-        merged[rov_id] = m
-    doc["rovs"] = merged
-    doc["final_plan"] = result.final_plan.to_paper_json()
-    if result.intent is not None:
-        doc["instruction"] = result.intent.text
-    report = validate_plan(result.plan, result.scenario, result.intent)
-    doc["validation"] = {**report.to_dict(), "text": report.to_text()}
-    comparisons = battery_comparisons(result)
-    doc["battery_comparison"] = {r: c.to_dict() for r, c in comparisons.items()}
-    for rov_id, c in comparisons.items():
-        doc["rovs"][rov_id]["battery_comparison"] = c.to_dict()
-    return doc
