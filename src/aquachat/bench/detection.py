@@ -301,6 +301,8 @@ class DetectionStats:
 
 
 def _random_helix(rng: np.random.Generator) -> HelixTrajectory:
+    """The benchmark helix (radius 3 m around (0, 0), 0 -> -5 m, 0.25 m/s) from a random start
+    angle and turning direction."""
     return HelixTrajectory(
         center=(0.0, 0.0),
         radius=3.0,
@@ -311,6 +313,22 @@ def _random_helix(rng: np.random.Generator) -> HelixTrajectory:
         theta0=float(rng.uniform(0.0, 2.0 * math.pi)),
         ccw=bool(rng.integers(2)),
     )
+
+
+def _fault_cases(fault: FaultCase | Sequence[FaultCase] | None) -> tuple[FaultCase, ...]:
+    """The injected faults of a run, by onset (at most one per thruster)."""
+    if fault is None:
+        faults: tuple[FaultCase, ...] = ()
+    elif isinstance(fault, FaultCase):
+        faults = (fault,)
+    else:
+        faults = tuple(sorted(fault, key=lambda f: f.at_s))
+    for f in faults:
+        if not isinstance(f, FaultCase):
+            raise TypeError(f"run_detection_case fault must hold FaultCase, got {f!r}")
+    if len({f.thruster for f in faults}) != len(faults):
+        raise ValueError("run_detection_case: at most one fault per thruster")
+    return faults
 
 
 def run_detection_case(
@@ -367,17 +385,7 @@ def run_detection_case(
         Optional observer (plotting, logging) called after each detector update.
     """
     _finite_positive("run_detection_case", "duration_s", duration_s)
-    if fault is None:
-        faults: tuple[FaultCase, ...] = ()
-    elif isinstance(fault, FaultCase):
-        faults = (fault,)
-    else:
-        faults = tuple(sorted(fault, key=lambda f: f.at_s))
-    for f in faults:
-        if not isinstance(f, FaultCase):
-            raise TypeError(f"run_detection_case fault must hold FaultCase, got {f!r}")
-    if len({f.thruster for f in faults}) != len(faults):
-        raise ValueError("run_detection_case: at most one fault per thruster")
+    faults = _fault_cases(fault)
     params = params or DetectorParams()
     thrusters = ThrusterParams()
     bparams = BlueROV2Params()
