@@ -83,9 +83,10 @@ def llama_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
                "--model_alias", LLAMA_SERVER_MODEL, "--chat_format", "gemma3",
                "--host", "127.0.0.1", "--port", str(port), "--n_ctx", "8192",
                "--n_threads", "1"]
+    environment = {**os.environ, "AQUACHAT_SERVER_PARENT_PID": str(os.getpid())}
     with log.open("wb") as log_file:
         server = subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT,
-                                  stdin=subprocess.DEVNULL,
+                                  stdin=subprocess.DEVNULL, env=environment,
                                   preexec_fn=_die_with_parent if sys.platform == "linux" else None)
     try:
         deadline = time.monotonic() + LLAMA_SERVER_START_TIMEOUT_S

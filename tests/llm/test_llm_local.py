@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -64,3 +65,32 @@ def test_without_the_extra_the_error_says_how_to_install(monkeypatch: pytest.Mon
     monkeypatch.setitem(sys.modules, "llama_cpp", None)
     with pytest.raises(LLMError, match=INSTALL_HINT.replace("[", r"\[").replace("]", r"\]")):
         make_client("local")
+
+
+def test_server_watchdog_exits_with_its_parent(tmp_path: Path) -> None:
+    import subprocess
+    import time
+
+    code = ("import os, time\n"
+            "from aquachat.llm.llama_server import exit_with_parent\n"
+            "exit_with_parent(os.getppid(), poll_s=0.05)\n"
+            "time.sleep(20)\n")
+    parent = subprocess.Popen(
+        [sys.executable, "-c",
+         "import subprocess, sys, time\n"
+         f"child = subprocess.Popen([sys.executable, '-c', {code!r}])\n"
+         "print(child.pid, flush=True)\n"
+         "time.sleep(0.5)\n"],
+        stdout=subprocess.PIPE, text=True)
+    child_pid = int(parent.stdout.readline())
+    parent.wait(timeout=20)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            os.kill(child_pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.05)
+    else:
+        os.kill(child_pid, 9)
+        pytest.fail("the watched child outlived its parent")
