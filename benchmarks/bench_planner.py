@@ -19,9 +19,9 @@ import time
 
 import numpy as np
 
-from aquachat.planning import exact as exact_mod
 from aquachat.planning.exact import ExactResult, plan_exact
-from aquachat.planning.exact_instances import random_instance
+from aquachat.planning.exact import planner as exact_planner
+from aquachat.planning.exact.instances import random_instance
 from aquachat.planning.intent import Assignment, MissionIntent
 from aquachat.planning.validator import validate_plan
 from aquachat.world.models import Scenario
@@ -103,12 +103,12 @@ def main(argv: list[str] | None = None) -> int:
     for seed in range(args.mid_seeds):
         sc = random_instance(np.random.default_rng(seed), 3, 6, 2)
         te, ex = _timed(sc, MissionIntent.inspect_all(sc), 1, 30.0)
-        old = exact_mod.EXACT_MAX_SEQUENCES
-        exact_mod.EXACT_MAX_SEQUENCES = 0
+        old = exact_planner.EXACT_MAX_SEQUENCES
+        exact_planner.EXACT_MAX_SEQUENCES = 0
         try:
             th, he = _timed(sc, MissionIntent.inspect_all(sc), 1, 10.0)
         finally:
-            exact_mod.EXACT_MAX_SEQUENCES = old
+            exact_planner.EXACT_MAX_SEQUENCES = old
         opt = ex.total_distance_m
         print(f"{f'3x6x2 seed {seed}':<14} {opt:>10.2f} {te:>8.3f} {he.total_distance_m:>10.2f} "
               f"{th:>8.3f} {he.total_distance_m / opt:>9.3f} {he.lower_bound_m / opt:>12.3f}"

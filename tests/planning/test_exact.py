@@ -5,17 +5,18 @@ from __future__ import annotations
 import functools
 import itertools
 import math
-import time
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from aquachat.planning import exact as exact_mod
 from aquachat.planning.exact import ExactResult, InfeasibleMission, plan_exact
-from aquachat.planning.exact_geom import CageVisit, FixedPoint, refine_route, route_length
-from aquachat.planning.exact_instances import random_instance
+from aquachat.planning.exact import planner as exact_planner
+from aquachat.planning.exact.bounds import assignment_bound, capacity_bound, radial_bound
+from aquachat.planning.exact.instances import random_instance
+from aquachat.planning.exact.problem import Problem
+from aquachat.planning.exact.routes import CageVisit, FixedPoint, refine_route, route_length
 from aquachat.planning.intent import Assignment, MissionIntent
 from aquachat.planning.plan import InspectNet, MoveTo, Plan
 from aquachat.planning.rollout import rollout
@@ -284,7 +285,7 @@ def test_optimal_against_brute_force(world: str, min_dockings: bool) -> None:
 
 def test_heuristic_bound_is_below_the_optimum(monkeypatch: pytest.MonkeyPatch) -> None:
     exact = plan_exact(W0, None)
-    monkeypatch.setattr(exact_mod, "EXACT_MAX_SEQUENCES", 0)
+    monkeypatch.setattr(exact_planner, "EXACT_MAX_SEQUENCES", 0)
     heur = plan_exact(W0, None, time_limit_s=2.0)
     assert heur.method == "heuristic" and not heur.optimal
     _check_common(heur, W0, MissionIntent.inspect_all(W0))
@@ -359,15 +360,43 @@ def test_more_rovs_than_stations_share_stations() -> None:
     assert max(finals.count(s) for s in set(finals)) <= 3  # ceil(5 / 2)
 
 
+class _TickingClock:
+    """A fake time source for :func:`plan_exact`: every read advances it by ``step`` s, so the
+    planner's "time" counts its clock checks and does not depend on the machine's speed."""
+
+    def __init__(self, step: float):
+        self.step = step
+        self.now = 0.0
+        self.reads = 0
+
+    def __call__(self) -> float:
+        self.reads += 1
+        self.now += self.step
+        return self.now
+
+
 def test_large_instance_valid_within_time_limit() -> None:
+    """The heuristic honours the time limit on the clock it is given (speed targets are in
+    ``benchmarks/bench_planner.py``), and a plan cut short by it is still valid."""
     sc = random_instance(np.random.default_rng(2026), n_rovs=10, n_cages=50, n_stations=4)
     intent = MissionIntent.inspect_all(sc)
-    res = plan_exact(sc, intent, time_limit_s=3.0)
-    assert res.wall_time_s < 2 * 3.0  # the time limit holds (slack for a loaded CI machine)
-    assert res.method == "heuristic"
+    limit, step = 3.0, 0.01
+    clock = _TickingClock(step)
+    res = plan_exact(sc, intent, time_limit_s=limit, clock=clock)
+    # the limit holds up to the few checks after the deadline (polish, bound, result)
+    assert res.wall_time_s == pytest.approx(clock.now - step)
+    assert res.wall_time_s <= limit + 20 * step
+    assert res.method == "heuristic" and not res.optimal
     _check_common(res, sc, intent)
     assert math.isfinite(res.lower_bound_m) and 0.0 < res.lower_bound_m < res.total_distance_m
     assert sorted(c for r in sc.rov_ids for c in res.plan.inspected[r]) == sorted(sc.cage_ids)
+    # a budget used up at the first checks stops the local search at once: fewer moves, and
+    # still a valid plan with a valid bound
+    rushed = plan_exact(sc, intent, time_limit_s=limit, clock=_TickingClock(1.0))
+    assert rushed.method == "heuristic"
+    assert rushed.nodes_explored < res.nodes_explored
+    _check_common(rushed, sc, intent)
+    assert 0.0 < rushed.lower_bound_m <= res.lower_bound_m + 1e-9
 
 
 # ------------------------------------------------------------------------------ geometry
@@ -415,12 +444,12 @@ def test_heuristic_close_to_exact_on_mid_size() -> None:
     sc = random_instance(np.random.default_rng(0), n_rovs=3, n_cages=6, n_stations=2)
     exact = plan_exact(sc, None)
     assert exact.optimal
-    old = exact_mod.EXACT_MAX_SEQUENCES
+    old = exact_planner.EXACT_MAX_SEQUENCES
     try:
-        exact_mod.EXACT_MAX_SEQUENCES = 0
+        exact_planner.EXACT_MAX_SEQUENCES = 0
         heur = plan_exact(sc, None, time_limit_s=2.0)
     finally:
-        exact_mod.EXACT_MAX_SEQUENCES = old
+        exact_planner.EXACT_MAX_SEQUENCES = old
     assert heur.method == "heuristic"
     assert exact.total_distance_m - 1e-6 <= heur.total_distance_m
     assert heur.total_distance_m <= 1.15 * exact.total_distance_m
@@ -443,9 +472,10 @@ def test_heuristic_bounds_below_exact_optimum(seed: int) -> None:
     intent = MissionIntent.inspect_all(sc)
     best = plan_exact(sc, intent, minimize_dockings=False)
     assert best.optimal
-    P = exact_mod._Problem(sc, intent)
-    bounds = [exact_mod._assignment_bound(P), exact_mod._radial_bound(P),
-              exact_mod._capacity_bound(P, time.perf_counter() + 5.0)]
+    P = Problem(sc, intent)
+    # a clock that never reaches the deadline: the LP runs until no cut is violated
+    bounds = [assignment_bound(P), radial_bound(P),
+              capacity_bound(P, deadline=1.0, now=lambda: 0.0)]
     for b in bounds:
         assert 0.0 <= b <= best.total_distance_m + 1e-9
 

@@ -1,5 +1,12 @@
-"""Continuous part of the exact planner: where on each inspection circle an ROV stands.
+"""Routes of the exact planner: discrete stops, where on each inspection circle an ROV
+stands, and the solved route of one ROV.
 
+A *discrete route* is a sequence of :class:`RouteStop` (cage visits with a helix direction,
+dockings at stations) ending at a final station; :func:`route_nodes` turns it into the geometric
+nodes below, :func:`refine_stops` optimises its angles and checks the battery with the true legs.
+
+Geometry
+--------
 For a fixed *discrete* route (start point, then a sequence of cage visits with a helix direction
 each and of docking stations, ending at a final station) the only free quantities are the
 angles ``theta_i`` of the inspection points ``c_i + r (cos theta_i, sin theta_i)`` on the circles
@@ -41,14 +48,25 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from aquachat.planning.exact.problem import Problem, RovSpec
+
 __all__ = [
+    "INF_ROUTE",
     "CageVisit",
     "FixedPoint",
     "RefinedRoute",
     "RouteNode",
+    "RouteStop",
+    "SolvedRoute",
+    "battery_ok",
     "circle_gap",
+    "empty_route",
+    "node_point",
     "refine_route",
+    "refine_stops",
     "route_length",
+    "route_nodes",
+    "with_final",
 ]
 
 _GRID = 48
@@ -293,3 +311,128 @@ def refine_route(nodes: Sequence[RouteNode], *, max_sweeps: int = 400) -> Refine
     length = route_length(nodes, th_eval)
     lb = min(length, _fw_lower_bound(nodes, th_eval, length))
     return RefinedRoute(tuple(th), length, lb, sweeps)
+
+
+# ------------------------------------------------------------------------------------------
+# discrete routes of one ROV in a Problem
+
+
+@dataclass(frozen=True)
+class RouteStop:
+    """One stop of a discrete route: a cage visit (``cage`` with ``direction`` 0 =
+    top-to-bottom, 1 = bottom-to-top) or, when ``cage`` is None, a docking at ``station``."""
+
+    cage: int | None
+    direction: int = 0
+    station: int | None = None
+
+
+@dataclass(frozen=True)
+class SolvedRoute:
+    """A solved ROV part: stops, final station, angles, length (upper) and certified bound.
+
+    Attributes
+    ----------
+    stops : tuple of RouteStop
+        The discrete route (final station excluded).
+    final : int or None
+        Final station; None: empty plan (the ROV stays at its station).
+    thetas : tuple of float
+        Angle (rad) per route node (:func:`route_nodes`); ``nan`` for fixed points.
+    length : float
+        Route length at these angles (m).
+    lower : float
+        Certified lower bound (m) of this discrete route's optimum.
+    """
+
+    stops: tuple[RouteStop, ...]
+    final: int | None
+    thetas: tuple[float, ...]
+    length: float
+    lower: float
+
+
+#: A route that cannot be flown (length and bound infinite).
+INF_ROUTE = SolvedRoute((), None, (), math.inf, math.inf)
+
+
+def route_nodes(P: Problem, rv: RovSpec, stops: Sequence[RouteStop],
+                final: int) -> list[RouteNode]:
+    """The geometric nodes of a discrete route: start, stops, final station ``final``."""
+    nodes: list[RouteNode] = [FixedPoint(*rv.start)]
+    for st in stops:
+        if st.cage is None:
+            assert st.station is not None
+            nodes.append(FixedPoint(*P.station_xy[st.station], 0.0))
+        else:
+            cx, cy = P.cage_xy[st.cage]
+            nodes.append(CageVisit(cx, cy, P.standoff_m, P.cage_z_entry[st.cage][st.direction],
+                                   P.cage_z_exit[st.cage][st.direction]))
+    nodes.append(FixedPoint(*P.station_xy[final], 0.0))
+    return nodes
+
+
+def node_point(node: RouteNode, th: float) -> tuple[float, float, float, float]:
+    """``(x, y, z_in, z_out)`` (m) of a node at angle ``th`` (rad; ignored for fixed points)."""
+    if isinstance(node, FixedPoint):
+        return node.x, node.y, node.z, node.z
+    return (node.cx + node.r * math.cos(th), node.cy + node.r * math.sin(th), node.z_in,
+            node.z_out)
+
+
+def battery_ok(P: Problem, rv: RovSpec, nodes: Sequence[RouteNode],
+               thetas: Sequence[float]) -> bool:
+    """True when the battery rule holds along the refined route (true leg lengths)."""
+    if P.count_mode:
+        return True
+    rules = P.rules
+    mn, eps = rules.min_battery, 1e-9
+    bat = rv.start_battery
+    pts = [node_point(nd, th) for nd, th in zip(nodes, thetas, strict=True)]
+    for t in range(1, len(nodes)):
+        (x0, y0, _z0, zo), (x1, y1, zi, _z1) = pts[t - 1], pts[t]
+        bat -= P.move_cost_per_m * math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (zi - zo) ** 2)
+        if bat < mn - eps:
+            return False
+        if isinstance(nodes[t], CageVisit):
+            bat -= rules.inspection_cost
+            if bat < mn - eps:
+                return False
+        elif t < len(nodes) - 1:
+            bat = max(bat, rules.recharge_level)
+    return True
+
+
+def refine_stops(P: Problem, rv: RovSpec, stops: Sequence[RouteStop],
+                 final: int) -> SolvedRoute | None:
+    """Refine the angles of a discrete route (None: the battery rule fails on its true legs)."""
+    nodes = route_nodes(P, rv, stops, final)
+    ref = refine_route(nodes)
+    if not battery_ok(P, rv, nodes, ref.thetas):
+        return None
+    return SolvedRoute(tuple(stops), final, ref.thetas, ref.length_m, ref.lower_bound_m)
+
+
+def empty_route(P: Problem, rv: RovSpec, final: int) -> SolvedRoute | None:
+    """The part of an ROV that inspects nothing and ends at station ``final`` (None: not
+    allowed, rule 6, or the battery cannot pay the move)."""
+    if rv.capable and rv.at_station == final:
+        return SolvedRoute((), None, (), 0.0, 0.0)
+    if rv.forced_station is not None and final != rv.forced_station:
+        return None  # rule 6: an incapable ROV docks at its nearest free station only
+    d = rv.leg_start_station[final]
+    if rv.start_battery - P.move_cost_per_m * d < P.rules.min_battery - 1e-9:
+        return None
+    return SolvedRoute((), final, (math.nan, math.nan), d, d)
+
+
+def with_final(P: Problem, rv: RovSpec, rt: SolvedRoute, final: int) -> SolvedRoute | None:
+    """The same route and angles, ending at station ``final`` instead (None: battery fails)."""
+    if not rt.stops:
+        return empty_route(P, rv, final)
+    nodes = route_nodes(P, rv, rt.stops, final)
+    thetas = (*rt.thetas[:-1], math.nan)
+    if not battery_ok(P, rv, nodes, thetas):
+        return None
+    length = route_length(nodes, [0.0 if math.isnan(t) else t for t in thetas])
+    return SolvedRoute(rt.stops, final, thetas, length, -math.inf)

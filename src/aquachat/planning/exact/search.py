@@ -1,0 +1,236 @@
+"""The exact mode of the planner: best-first search over work splits with bounds.
+
+For every ROV, every admissible ordered cage sequence is scored per final station by the
+docking dynamic programme on lower-bound legs
+(:func:`~aquachat.planning.exact.patterns.sequence_bounds`). Work splits (a cage subset and a
+final station per ROV, every cage once, station capacities kept) are processed best-first by
+the sum of these bounds; for each ROV part the discrete routes are refined in increasing order
+of their bound until the bound of the next one reaches the best refined length. The lower
+bound returned is the least, over all discrete solutions, of their certified bound (refined)
+or their leg bound (pruned or cut off by the time limit).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+
+from aquachat.planning.exact.patterns import enumerate_patterns, sequence_bounds
+from aquachat.planning.exact.problem import Problem
+from aquachat.planning.exact.routes import INF_ROUTE, SolvedRoute, empty_route, refine_stops
+
+__all__ = ["MAX_SPLITS", "TIE_RTOL", "Clock", "ExactSearch", "TooLarge"]
+
+#: Most work splits the exact mode enumerates before giving up (:class:`TooLarge`).
+MAX_SPLITS = 200_000
+#: Relative tolerance within which two totals count as tied (the makespan decides).
+TIE_RTOL = 1e-9
+
+_Split = tuple[tuple[frozenset[int], int], ...]  # per ROV: (cage subset, final station)
+
+
+class TooLarge(Exception):
+    """The exact mode's enumeration of work splits exceeds :data:`MAX_SPLITS`."""
+
+
+class Clock:
+    """A time budget: ``limit`` seconds from construction, read through ``now``.
+
+    Parameters
+    ----------
+    limit : float
+        Budget (s).
+    now : callable, optional
+        Time source (s); default :func:`time.perf_counter`. Tests inject a fake clock to check
+        that the time limit is honoured without depending on the machine's speed.
+    """
+
+    def __init__(self, limit: float, now: Callable[[], float] = time.perf_counter):
+        self.now = now
+        self.t0 = now()
+        self.deadline = self.t0 + limit
+
+    def left(self) -> float:
+        """Seconds left (negative when over)."""
+        return self.deadline - self.now()
+
+    def over(self) -> bool:
+        """True when the deadline has passed."""
+        return self.now() > self.deadline
+
+    def at_share(self, share: float) -> float:
+        """The time (clock units, s) when ``share`` of the budget has passed."""
+        return self.t0 + share * (self.deadline - self.t0)
+
+
+class ExactSearch:
+    """Best-first exact search (see the module docstring).
+
+    Attributes
+    ----------
+    nodes : int
+        Sequences scored plus routes refined.
+    seqs : list of dict
+        Per ROV: cage subset -> list of (ordered sequence, bound per final station, m).
+    table : list of dict
+        Per ROV: cage subset -> least bound per final station (m) over its sequences.
+    complete : bool
+        False when the time limit or the split cap cut the search short.
+    """
+
+    def __init__(self, P: Problem, clock: Clock):
+        self.P = P
+        self.clock = clock
+        self.nodes = 0
+        self.seqs: list[dict[frozenset[int], list[tuple[tuple[int, ...], list[float]]]]] = []
+        self.table: list[dict[frozenset[int], list[float]]] = []
+        self.memo: dict[tuple[int, frozenset[int], int], tuple[SolvedRoute | None, float]] = {}
+        self.complete = True
+
+    def build_tables(self) -> None:
+        """Score every admissible sequence of every ROV (:attr:`seqs`, :attr:`table`)."""
+        P = self.P
+        for rv in P.rovs:
+            by_set: dict[frozenset[int], list[tuple[tuple[int, ...], list[float]]]] = {}
+            tab: dict[frozenset[int], list[float]] = {}
+            tab[frozenset()] = [(empty_route(P, rv, f) or INF_ROUTE).length
+                                for f in range(P.n_stations)]
+            if rv.inspects:
+                for seq, bounds in sequence_bounds(P, rv):
+                    self.nodes += 1
+                    key = frozenset(seq)
+                    by_set.setdefault(key, []).append((seq, bounds))
+                    old = tab.get(key)
+                    tab[key] = bounds if old is None else [min(a, b) for a, b in
+                                                           zip(old, bounds, strict=True)]
+            self.seqs.append(by_set)
+            self.table.append(tab)
+
+    def solve_part(self, ri: int, subset: frozenset[int],
+                   f: int) -> tuple[SolvedRoute | None, float]:
+        """Best route of ROV ``ri`` over ``subset`` ending at ``f``: (route, certified bound
+        in m)."""
+        key = (ri, subset, f)
+        if key in self.memo:
+            return self.memo[key]
+        P, rv = self.P, self.P.rovs[ri]
+        if not subset:
+            rt = empty_route(P, rv, f)
+            res = (rt, rt.lower if rt is not None else math.inf)
+            self.memo[key] = res
+            return res
+        cands = sorted(((b[f], seq) for seq, b in self.seqs[ri].get(subset, ())
+                        if math.isfinite(b[f])), key=lambda x: x[0])
+        best: SolvedRoute | None = None
+        lower = math.inf
+        for bound, seq in cands:
+            ub = best.length if best is not None else math.inf
+            if bound >= ub * (1 - 1e-12):
+                break
+            if self.clock.over():
+                self.complete = False
+                lower = min(lower, bound)
+                break
+            for pbound, stops in enumerate_patterns(P, rv, seq, f, ub):
+                ub = best.length if best is not None else math.inf
+                if pbound >= ub * (1 - 1e-12):
+                    break
+                rt = refine_stops(P, rv, stops, f)
+                self.nodes += 1
+                if rt is None:
+                    continue
+                lower = min(lower, max(pbound, rt.lower))
+                if best is None or rt.length < best.length:
+                    best = rt
+        if best is not None:
+            lower = min(lower, best.length)
+        res = (best, lower)
+        self.memo[key] = res
+        return res
+
+    def _fewest_dockings(self, out: list[tuple[float, _Split]]) -> list[tuple[float, _Split]]:
+        """The splits whose fleet docking count (count mode) is the least."""
+        P = self.P
+
+        def docks(choice: _Split) -> int:
+            return sum(P.rovs[ri].least_dockings(len(sub)) or 0
+                       for ri, (sub, _) in enumerate(choice))
+
+        counted = [(docks(ch), b, ch) for b, ch in out]
+        least = min(c[0] for c in counted)
+        return [(b, ch) for d, b, ch in counted if d == least]
+
+    def combos(self) -> list[tuple[float, _Split]]:
+        """Every work split with a finite bound, sorted by the sum of the parts' bounds (m);
+        with dockings minimised, only those of the least fleet docking count."""
+        P = self.P
+        all_cages = frozenset(range(P.n_cages))
+        out: list[tuple[float, _Split]] = []
+        nr = len(P.rovs)
+        # cages some later ROV can still take
+        later_sets = [frozenset().union(*(s for q in range(i + 1, nr) for s in self.table[q]))
+                      for i in range(nr)]
+
+        def rec(i: int, covered: frozenset[int], used: tuple[int, ...], cost: float,
+                choice: _Split) -> None:
+            if len(out) > MAX_SPLITS:
+                raise TooLarge
+            if i == nr:
+                if covered == all_cages:
+                    out.append((cost, choice))
+                return
+            rest = all_cages - covered
+            for subset, bounds in self.table[i].items():
+                if subset & covered:
+                    continue
+                if not (rest - subset) <= later_sets[i]:
+                    continue
+                for f in range(P.n_stations):
+                    if used.count(f) >= P.rovs_per_station or not math.isfinite(bounds[f]):
+                        continue
+                    used2 = (*used, f)
+                    rec(i + 1, covered | subset, used2, cost + bounds[f],
+                        (*choice, (subset, f)))
+
+        rec(0, frozenset(), (), 0.0, ())
+        if P.count_mode and P.min_dockings and out:
+            out = self._fewest_dockings(out)
+        out.sort(key=lambda x: x[0])
+        return out
+
+    def run(self) -> tuple[list[SolvedRoute], float] | None:
+        """Best plan's routes (one per ROV) and the lower bound (m); None: no feasible split
+        found (infeasible when :attr:`complete`)."""
+        self.build_tables()
+        combos = self.combos()
+        best: list[SolvedRoute] | None = None
+        best_tot, best_mk = math.inf, math.inf
+        lower = math.inf
+        for bound, choice in combos:
+            if bound > best_tot * (1 + TIE_RTOL) + 1e-12:
+                break
+            if self.clock.over():
+                self.complete = False
+                lower = min(lower, bound)
+                break
+            parts = []
+            lb = 0.0
+            feasible = True
+            for ri, (subset, f) in enumerate(choice):
+                rt, plb = self.solve_part(ri, subset, f)
+                lb += plb
+                if rt is None:
+                    feasible = False
+                parts.append(rt)
+            lower = min(lower, lb)
+            if not feasible:
+                continue
+            tot = math.fsum(p.length for p in parts)
+            mk = max(p.length for p in parts)
+            if tot < best_tot * (1 - TIE_RTOL) or (tot <= best_tot * (1 + TIE_RTOL)
+                                                    and mk < best_mk):
+                best, best_tot, best_mk = parts, tot, mk
+        if best is None:
+            return None
+        return best, min(lower, best_tot)
