@@ -37,6 +37,12 @@ def _free_port() -> int:
         return int(sock.getsockname()[1])
 
 
+def _server_threads() -> str:
+    """``$AQUACHAT_LLAMA_THREADS``, else 2 on CI and 1 on a shared developer machine (llama.cpp's
+    threads spin: on an overloaded host two threads ran a 40-token call 4x slower than one)."""
+    return os.environ.get("AQUACHAT_LLAMA_THREADS") or ("2" if os.environ.get("CI") else "1")
+
+
 def _require_local_extra() -> None:
     try:
         import llama_cpp  # noqa: F401
@@ -82,7 +88,7 @@ def llama_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     command = [sys.executable, "-m", "aquachat.llm.llama_server", "--model", str(model),
                "--model_alias", LLAMA_SERVER_MODEL, "--chat_format", "gemma3",
                "--host", "127.0.0.1", "--port", str(port), "--n_ctx", "8192",
-               "--n_threads", "1"]
+               "--n_threads", _server_threads()]
     environment = {**os.environ, "AQUACHAT_SERVER_PARENT_PID": str(os.getpid())}
     with log.open("wb") as log_file:
         server = subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT,
