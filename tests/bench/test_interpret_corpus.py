@@ -175,3 +175,15 @@ def test_cli_bench_interpret_json(tmp_path) -> None:
                                       "precision": 1.0, "recall": 1.0}
     res = CliRunner().invoke(app, ["bench", "interpret", "--corpus", str(tmp_path / "nope")])
     assert res.exit_code == 2
+
+
+# ============================================================== the interpreter on the corpus
+def test_the_rule_interpreter_misreads_nothing_and_reads_95_percent() -> None:
+    res = run_interpret_corpus(CORPUS)
+    misread = [f"{o.case.where} {o.case.text!r}: {'; '.join(o.differences)}"
+               for o in res.misreadings]
+    assert misread == []
+    assert res.recall >= 0.95, [f"{o.case.where} {o.case.text!r}: {o.reason}" for o in res.missed]
+    assert res.precision == 1.0
+    refusals = [o for o in res.outcomes if o.verdict in ("refused", "missed")]
+    assert all(o.reason.strip() for o in refusals)

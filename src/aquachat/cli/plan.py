@@ -53,6 +53,10 @@ def plan_cmd(
     repair: RepairOpt = 0,
     rounds: RoundsOpt = None,
     operator: OperatorOpt = "terminal",
+    explain_words: Annotated[
+        bool, typer.Option("--explain", help="Also print which words produced which part of "
+                           "the intent (rule interpreter).")
+    ] = False,
 ) -> None:
     """Turn an instruction into a verified plan (default offline: rule interpreter + exact
     planner; --approach clp|hap|mas|llm+exact|auto with --llm for a language model). Exit 1
@@ -78,6 +82,12 @@ def plan_cmd(
         return
     if result.intent is not None:
         out.print(f"[bold]{world.id}[/] v{world.version}: {describe_intent(result.intent, world)}")
+        if explain_words:
+            from aquachat.planning.interpret import explain
+
+            for span in explain(instruction, world):
+                words = f"'{span.text}'" if span.text else "(the whole instruction)"
+                out.print(f"  {words} -> {span.part}", markup=False, highlight=False)
     print_plan(result.plan, result.report)
     exact = result.exact
     if exact is not None:

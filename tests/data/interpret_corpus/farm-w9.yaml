@@ -219,8 +219,11 @@ cases:
 - text: ROV 3 must not be used.
   tags: [idle, id_spelling]
   intent: {idle_rovs: [ROV3]}
-- text: ROV3 should inspect cage 4 whenever necessary docking first.
-  tags: [hedge, not_understood]
+- text: ROV3 should inspect cage 4, docking first whenever necessary.
+  tags: [hedge]
+  intent: {assignments: [{rov: ROV3, cages: [cage_4], exclusive: false}]}
+- text: Inspect cage 4 with great enthusiasm.
+  tags: [not_understood]
   refuse: not_understood
 - text: Inspect the nets near the fish.
   tags: [not_understood]

@@ -98,19 +98,56 @@ Semantics (the decisions this interpreter makes)
   "inspect only cage 2" + "ROV1 inspects cage 3", idle and assigned), a choice ("cage 1 or
   cage 2"), an order with no ROV to keep it, dangling modifiers ("except" with nothing after,
   "below" with no number), text it cannot understand (naming the words, with what it did
-  understand), empty text, and text over :data:`MAX_INSTRUCTION_CHARS`.
+  understand, and "did you mean: <the reading without them>?" when that reads), empty text,
+  and text over :data:`MAX_INSTRUCTION_CHARS`.
+
+Precision first (issue 9): what the vehicles do is what was read
+-----------------------------------------------------------------
+* **"only" never widens**: "only ROVk" / "ROVk alone" / "use only ROVk" / "... exclusively
+  with ROVk" with named cages and no permission word ("Use only ROV1 for cages 2 and 4",
+  "Only ROV1 should inspect cage 2 and cage 4") make those cages the mission and ROVk its one
+  vehicle; "nothing else" / "no other cages" ("Send ROV2 to check cage_1 and cage_5, nothing
+  else") make the mission exactly the cages named. "only" after the subject keeps its reading
+  as the ROV's exact list ("ROV1 only inspects cage 1", "ROV1 should inspect only cage 3"), and
+  a permission stays one ("Only ROV1 may inspect cage 1": cage 1 is ROV1's among all cages).
+* **Fragments a comma cuts off** are re-attached (:func:`.sentences.merge_fragments`): an
+  exception before its clause ("Apart from cage 2, inspect all nets"), one after it ("Inspect
+  cages 2-5, except cage 3"), an agent phrase (", with ROV1", ", using ROV1 exclusively"), an
+  addressed ROV ("ROV2, inspect cage 4"); "all cages but cage 5" is an exception, not a clause
+  break; a clause of politeness alone (", please") is dropped.
+* **Ranks from the world's geometry** (:mod:`.ranking`): "the first three cages", "the last two
+  pens" (by number), "the two cages nearest to ROV1", "the cage closest to docking station 2",
+  "ROV1 takes the two nearest cages" (nearest to the clause's ROV), "nearest to it" --
+  horizontal distance from the ROV's start or the station to each cage centre. No number ("the
+  nearest cages"), no anchor ("inspect the nearest cage"), several stations ("the station"), or
+  a tie at the cut are refused, naming the tied cages.
+* **"its partner" / "the other ROV"** is the one ROV not named last; with three or more ROVs it
+  is refused as ambiguous, naming the candidates. "ROV2 and ROV3 the rest" shares the rest
+  between them (no other ROV may inspect it); "the remaining two" must be two.
+* **Workload words** ("most", "the majority", "evenly", "share", "split", "balance") ask for a
+  share the intent cannot state: refused with an explicit split as a suggestion. Vague
+  quantities ("some", "a few", "several") are refused too.
+* **Order across sentences**: "ROV1 inspects cage 1. Then it inspects cage 4." orders ROV1's
+  cages ("then" / "after that" before a clause of an ROV already given cages); "before" joins
+  an ordered list ("cage 5 before cage 4").
+* **Vehicles named explicitly** ("with all three vehicles", "using both robots", "ROV1 and
+  ROV3") are checked for 4-DOF control like a single ROV.
+* **Explain** (:func:`explain`): which words produced which part of the intent, as
+  :class:`ExplainedSpan` s (``aquachat plan --explain``).
 """
 
 from __future__ import annotations
 
 from aquachat.planning.interpret.conditions import vertical_thrusters
 from aquachat.planning.interpret.context import DEEP_NET_DEPTH_M
+from aquachat.planning.interpret.explain import ExplainedSpan
 from aquachat.planning.interpret.lexer import Token, tokenize
 from aquachat.planning.interpret.lexicon import LEXICON
 from aquachat.planning.interpret.reader import (
     MAX_INSTRUCTION_CHARS,
     InterpretResult,
     describe_intent,
+    explain,
     interpret,
     interpret_with_notes,
 )
@@ -120,7 +157,9 @@ __all__ = [
     "MAX_INSTRUCTION_CHARS",
     "InterpretResult",
     "Token",
+    "ExplainedSpan",
     "describe_intent",
+    "explain",
     "interpret",
     "interpret_with_notes",
     "tokenize",

@@ -39,6 +39,8 @@ class PendingAssignment:
         The clause had an order word ("then", "first"), even with a single cage.
     clause : str
         The clause it came from, for messages.
+    rest_count : int or None
+        How many cages "the rest" was said to be ("the remaining two"): checked when resolved.
     """
 
     rov: str
@@ -49,6 +51,7 @@ class PendingAssignment:
     except_cages: list[str] = field(default_factory=list)
     order_word: bool = False
     clause: str = ""
+    rest_count: int | None = None
 
 
 @dataclass
@@ -81,6 +84,10 @@ class IntentBuilder:
         Notes for the operator, in reading order.
     check_capable : list of (str, str)
         (ROV id, clause) pairs whose 4-DOF control is checked at the end.
+    narrow : bool
+        "nothing else": the mission is the cages the instruction names, never all cages.
+    team_rest : list of (tuple of str, str)
+        "ROV2 and ROV3 the others": (ROVs, clause); no other ROV may inspect the rest.
     """
 
     scenario: Scenario
@@ -95,6 +102,8 @@ class IntentBuilder:
     max_net_depth: dict[str, float] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     check_capable: list[tuple[str, str]] = field(default_factory=list)
+    narrow: bool = False
+    team_rest: list[tuple[tuple[str, ...], str]] = field(default_factory=list)
 
     def add_global(self, cages: Sequence[str]) -> None:
         """Add cages to the mission's cages (keeping first-named order)."""
@@ -160,6 +169,15 @@ def _mission_cages(b: IntentBuilder) -> tuple[str, ...]:
         base = [c for c in sc.cage_ids if c in b.global_cages]
     cages = tuple(c for c in base if c not in excluded)
     pend = list(b.assignments.values())
+    if b.narrow and b.global_cages is None:
+        # "nothing else": only the cages the assignments name
+        if b.global_rest or b.team_rest or any(p.rest for p in pend):
+            raise IntentError("'nothing else' and 'the rest' contradict each other; name the "
+                              "cages to inspect")
+        union = {c for p in pend for c in p.cages}
+        if not union:
+            raise IntentError("'nothing else' but the instruction names no cages; name them")
+        return tuple(c for c in sc.cage_ids if c in union and c not in excluded)
     if (b.global_cages is None and not b.global_rest and pend and not any(p.rest for p in pend)
             and all(r in b.idle or (r in b.assignments and b.assignments[r].exclusive)
                     for r in sc.rov_ids)):
@@ -184,7 +202,26 @@ def _resolve_rest(b: IntentBuilder, cages: Sequence[str]) -> None:
         p.cages = [c for c in cages if c not in taken and c not in p.except_cages]
         if not p.cages:
             raise IntentError(f"'{p.clause}': no cages are left for {p.rov}")
+        if p.rest_count is not None and p.rest_count != len(p.cages):
+            raise IntentError(f"'{p.clause}' says {p.rest_count} cages, but the rest is "
+                              f"{len(p.cages)} ({', '.join(p.cages)})")
         p.ordered = p.ordered and len(p.cages) > 1
+
+
+def _resolve_team_rest(b: IntentBuilder, cages: Sequence[str]) -> None:
+    """"ROV2 and ROV3 the rest": the ROVs outside the team may not inspect the rest."""
+    if not b.team_rest:
+        return
+    if len(b.team_rest) > 1 or any(p.rest for p in b.assignments.values()):
+        raise IntentError("'the rest' is given twice; give it once")
+    team, clause = b.team_rest[0]
+    taken = {c for p in b.assignments.values() for c in p.cages}
+    rest = [c for c in cages if c not in taken]
+    if not rest:
+        raise IntentError(f"'{clause}': no cages are left for {' and '.join(team)}")
+    for r in b.scenario.rov_ids:
+        if r not in team and r not in b.assignments:
+            b.forbid(r, rest)
 
 
 def _idle_rovs(b: IntentBuilder) -> list[str]:
@@ -222,6 +259,7 @@ def build_intent(b: IntentBuilder, text: str) -> MissionIntent:
     sc = b.scenario
     cages = _mission_cages(b)
     _resolve_rest(b, cages)
+    _resolve_team_rest(b, cages)
     idle = _idle_rovs(b)
     assignments = tuple(
         Assignment(rov=p.rov, cages=tuple(p.cages), ordered=p.ordered and len(p.cages) > 1,

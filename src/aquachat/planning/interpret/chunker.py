@@ -52,9 +52,10 @@ class CageRef:
 
     Attributes
     ----------
-    kind : {"ids", "all", "rest", "deep", "shallow"}
-        Numbered cages, all cages, "the rest" (resolved after all clauses), or the deep /
-        shallow cages (net bottom deeper / not deeper than ``DEEP_NET_DEPTH_M``).
+    kind : {"ids", "all", "rest", "deep", "shallow", "first", "last", "nearest"}
+        Numbered cages, all cages, "the rest" (resolved after all clauses), the deep /
+        shallow cages (net bottom deeper / not deeper than ``DEEP_NET_DEPTH_M``), or cages
+        picked by rank: the ``count`` lowest / highest numbered, or nearest to ``anchor``.
     numbers : tuple of int
         The cage numbers of an ``"ids"`` reference, in the order written.
     ordered : bool
@@ -65,14 +66,18 @@ class CageRef:
         The normalised text of the reference.
     disjunctive : bool
         Whether "or" joined the numbers ("cage 1 or cage 2": a choice, refused).
+    anchor : tuple or None
+        What "nearest" is measured from: ``("rov", n)``, ``("station", n)`` (n None: "the
+        station"), ``("pronoun", None)`` ("nearest to it"), or None (the clause's ROV).
     """
 
-    kind: Literal["ids", "all", "rest", "deep", "shallow"]
+    kind: Literal["ids", "all", "rest", "deep", "shallow", "first", "last", "nearest"]
     numbers: tuple[int, ...] = ()
     ordered: bool = False
     count: int | None = None
     text: str = ""
     disjunctive: bool = False
+    anchor: tuple[str, int | None] | None = None
 
 
 @dataclass(frozen=True)
@@ -81,9 +86,9 @@ class RovRef:
 
     Attributes
     ----------
-    kind : {"ids", "all", "any", "pronoun"}
-        Numbered ROVs, all ROVs ("both ROVs", "each ROV"), any ROV, or a pronoun (the ROVs
-        named last).
+    kind : {"ids", "all", "any", "pronoun", "partner"}
+        Numbered ROVs, all ROVs ("both ROVs", "each ROV"), any ROV, a pronoun (the ROVs
+        named last), or "its partner" / "the other ROV" (the one ROV not named last).
     numbers : tuple of int
         The ROV numbers of an ``"ids"`` reference.
     text : str
@@ -94,7 +99,7 @@ class RovRef:
         A count that must match the world ("all three ROVs").
     """
 
-    kind: Literal["ids", "all", "any", "pronoun"]
+    kind: Literal["ids", "all", "any", "pronoun", "partner"]
     numbers: tuple[int, ...] = ()
     text: str = ""
     both: bool = False
@@ -153,6 +158,17 @@ class Chunk:
     payload: Reference = None
     start: int = 0
     end: int = 0
+
+
+#: the words a reference can start with (any other word is a plain word: the fast path)
+_REFERENCE_STARTS: frozenset[str] = frozenset(
+    CAGE_NOUNS_SINGULAR | CAGE_NOUNS_PLURAL | ROV_NOUNS_SINGULAR | ROV_NOUNS_PLURAL | PRONOUNS
+    | frozenset(NUMBER_WORDS)
+    | {"fish", "the", "all", "every", "each", "both", "any", "of", "first", "last", "nearest",
+       "closest", "everything", "anything", "remaining", "rest", "remainder", "others",
+       "other", "its", "their", "his", "her", "either", "an", "a", "free", "docking",
+       "charging", "station", "stations", "base", "dock", "thruster", "thrusters", "motor",
+       "motors", "deep", "shallow"})
 
 
 class Chunker:
@@ -248,7 +264,7 @@ class Chunker:
             return j + 2, True
         if w in (",", "and", "&", "+", "plus"):
             return j + 1, False
-        if w == "then":
+        if w in ("then", "before"):
             return j + 1, True
         if w == "followed" and w2 == "by":
             return j + 2, True
@@ -263,8 +279,13 @@ class Chunker:
         out: list[Chunk] = []
         i = 0
         while i < self.n_tokens:
+            tok = self.tokens[i]
+            if tok.kind != "num" and tok.text not in _REFERENCE_STARTS:
+                out.append(Chunk(tok.kind, tok.text, None, tok.pos, tok.end))  # a plain word
+                i += 1
+                continue
             got = (self.cage(i) or self.rov(i) or self.station(i) or self.thruster(i)
-                   or self.quantity(i))
+                   or self.quantity(i) or self.excepted_numbers(i, out))
             if got is not None:
                 item, j = got
                 out.append(replace(item, start=self.tokens[i].pos, end=self.tokens[j - 1].end))
@@ -275,6 +296,21 @@ class Chunker:
             i += 1
         return out
 
+    def excepted_numbers(self, i: int, before: Sequence[Chunk]) -> tuple[Chunk, int] | None:
+        """Bare numbers after "except" / "but not" once cages were named ("cages 1-7 but not
+        4", "cages 1 to 9 except 5"): cage ids."""
+        if self.tokens[i].kind != "num" or self.text(i - 1) not in ("except", "not") or i == 0:
+            return None
+        if not any(c.role == "CAGES" for c in before):
+            return None
+        got = self.id_list(i, CAGE_NOUNS_SINGULAR | CAGE_NOUNS_PLURAL)
+        if got is None:
+            return None
+        nums, ordered, j = got
+        ref = CageRef("ids", tuple(nums), ordered, text=self.span(i, j),
+                      disjunctive=self.disjunction)
+        return Chunk("CAGES", ref.text, ref), j
+
     def span(self, i: int, j: int) -> str:
         """The normalised text of tokens i..j-1."""
         if j <= i:
@@ -284,8 +320,8 @@ class Chunker:
     # ------------------------------------------------------------------ cages
     def cage(self, i: int) -> tuple[Chunk, int] | None:
         """A cage reference starting at token i, and the index after it."""
-        return (self.numbered_cages(i) or self.collective_cages(i) or self.everything(i)
-                or self.remaining_cages(i))
+        return (self.numbered_cages(i) or self.ranked_cages(i) or self.collective_cages(i)
+                or self.everything(i) or self.remaining_cages(i))
 
     def numbered_cages(self, i: int) -> tuple[Chunk, int] | None:
         """"cage 1", "cages 1-3", "cage 1, cage 3 and cage 5", "fish net 2"."""
@@ -305,9 +341,11 @@ class Chunker:
 
     def collective_cages(self, i: int) -> tuple[Chunk, int] | None:
         """[all|the|every|each] [count] [remaining|other|deep|shallow] [fish] cages."""
+        if self.text(i) == "of":
+            return None  # "take care of cages 2, 3": the phrase's "of", not a determiner
         j = i
         det: list[str] = []
-        while self.text(j) in ("all", "the", "every", "each", "of", "both") and j - i < 4:
+        while self.text(j) in ("all", "the", "every", "each", "of", "both", "any") and j - i < 4:
             det.append(self.text(j))
             j += 1
         count = None
@@ -326,8 +364,13 @@ class Chunker:
             j += 1
             noun = self.text(j)
         plural = noun in CAGE_NOUNS_PLURAL and (noun != "ones" or adj is not None)
-        singular_all = noun in CAGE_NOUNS_SINGULAR and any(d in ("every", "each") for d in det)
-        if plural or singular_all:
+        singular_all = noun in CAGE_NOUNS_SINGULAR and any(d in ("every", "each", "any")
+                                                             for d in det)
+        singular_depth = (noun in CAGE_NOUNS_SINGULAR and adj in ("deep", "shallow")
+                          and det == ["the"])  # "the deep cage": the world's one deep cage
+        if singular_depth:
+            count = 1
+        if plural or singular_all or singular_depth:
             j += 1
             if self.text(j) == "of" and self.text(j + 1) == "them":
                 j += 2
@@ -342,7 +385,7 @@ class Chunker:
 
     def everything(self, i: int) -> tuple[Chunk, int] | None:
         """"everything", "all of them", "everything else"."""
-        if self.text(i) in ("everything", "all"):
+        if self.text(i) in ("everything", "all", "anything"):
             j = i + 1
             if self.text(i) == "all" and not (self.text(j) == "of" and self.text(j + 1) == "them"):
                 j = i
@@ -370,6 +413,11 @@ class Chunker:
             if j == i and self.text(j) != "remaining":
                 return None  # bare "rest" is a verb ("let ROV1 rest"); "the rest" a noun
             j += 1
+            count = self.number(j) if self.text(j - 1) == "remaining" else None
+            if count is not None:
+                j += 1
+                if self.text(j) in CAGE_NOUNS_PLURAL or self.text(j) in CAGE_NOUNS_SINGULAR:
+                    j += 1
             if self.text(j) == "ones":
                 j += 1
             if self.text(j) == "of" and self.text(j + 1) in ("the", "them"):
@@ -377,9 +425,70 @@ class Chunker:
                     j += 2
                 elif self.text(j + 2) in CAGE_NOUNS_PLURAL:
                     j += 3
-            ref = CageRef("rest", text=self.span(i, j))
+            ref = CageRef("rest", count=count, text=self.span(i, j))
             return Chunk("CAGES", ref.text, ref), j
         return None
+
+    def ranked_cages(self, i: int) -> tuple[Chunk, int] | None:
+        """Cages picked by rank: "the first three cages", "the last two pens", "the two
+        nearest cages (to ROV1)", "the nearest cage", "the three cages closest to docking
+        station 2", "the nearest two to it". ``count`` None: the number was not said."""
+        nouns = CAGE_NOUNS_SINGULAR | (CAGE_NOUNS_PLURAL - {"ones"})
+        the = self.text(i) == "the"
+        j = i + 1 if the else i
+        count = self.number(j)
+        if count is not None and self.tokens[j].kind == "word" and not the:
+            count = None if self.text(j) == "one" else count
+        if count is not None:
+            j += 1
+        rank = self.text(j)
+        if rank in ("first", "last", "nearest", "closest"):
+            j += 1
+            if count is None and self.number(j) is not None and self.text(j + 1) != "-":
+                count = self.number(j)  # "the nearest two cages"
+                j += 1
+            noun = self.text(j)
+            if noun in nouns:
+                if self.number(j + 1) is not None:
+                    return None  # "first cage 3": an order word before a numbered cage
+                count = 1 if count is None and noun in CAGE_NOUNS_SINGULAR else count
+                j += 1
+            elif count is None:
+                return None  # "first" alone is an order word; "the nearest station" a station
+            if rank in ("first", "last"):
+                if not (the or count is not None) or count is None:
+                    return None
+                ref = CageRef(rank, count=count, text=self.span(i, j))  # type: ignore[arg-type]
+                return Chunk("CAGES", ref.text, ref), j
+            return self._nearest_anchor(i, j, count)
+        noun = self.text(j)
+        if noun in nouns and self.text(j + 1) in ("nearest", "closest") and (
+                the or count is not None):
+            # "the two cages nearest to ROV1", "the cage closest to docking station 2"
+            count = 1 if count is None and noun in CAGE_NOUNS_SINGULAR else count
+            return self._nearest_anchor(i, j + 2, count)
+        return None
+
+    def _nearest_anchor(self, i: int, k: int, count: int | None) -> tuple[Chunk, int]:
+        """The optional anchor after "nearest" at token k: "to ROV1", "to it", "docking
+        station 2"."""
+        j = k + 1 if self.text(k) in ("to", "from") else k
+        anchor: tuple[str, int | None] | None = None
+        end = k
+        if self.text(j) in PRONOUNS:
+            anchor, end = ("pronoun", None), j + 1
+        elif self.text(j) in ROV_NOUNS_SINGULAR:
+            got = self.id_after_noun(j + 1)
+            if got is not None:
+                anchor, end = ("rov", got[0]), got[1]
+        else:
+            st = self.station(j)
+            if st is not None:
+                chunk, end = st
+                assert isinstance(chunk.payload, StationRef)
+                anchor = ("station", chunk.payload.number)
+        ref = CageRef("nearest", count=count, text=self.span(i, end), anchor=anchor)
+        return Chunk("CAGES", ref.text, ref), end
 
     # ------------------------------------------------------------------ ROVs
     def rov(self, i: int) -> tuple[Chunk, int] | None:
@@ -391,6 +500,13 @@ class Chunker:
                 nums, _ordered, j = got
                 ref = RovRef("ids", tuple(nums), self.span(i, j))
                 return Chunk("ROVS", ref.text, ref), j
+        if w in ("its", "their", "the", "his", "her") and self.text(i + 1) == "partner":
+            ref = RovRef("partner", text=self.span(i, i + 2))
+            return Chunk("ROVS", ref.text, ref), i + 2
+        if w == "the" and self.text(i + 1) == "other" and (
+                self.text(i + 2) in ROV_NOUNS_SINGULAR or self.text(i + 2) == "one"):
+            ref = RovRef("partner", text=self.span(i, i + 3))
+            return Chunk("ROVS", ref.text, ref), i + 3
         if w in PRONOUNS:
             ref = RovRef("pronoun", text=w)
             return Chunk("ROVS", w, ref), i + 1

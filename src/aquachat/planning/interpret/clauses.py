@@ -110,6 +110,12 @@ class ClauseReading:
         An imperative without an ROV subject (its cages are the mission's).
     rovs : tuple of str
         The ROVs the clause is about (subject, agents, or the condition's ROVs).
+    nothing_else : bool
+        "nothing else" / "no other cages": the instruction asks for nothing beyond the cages
+        it names.
+    explicit_rovs : bool
+        An ROV is named by id or counted ("ROV1", "all three vehicles", "both robots"), not
+        only as "the ROVs".
     """
 
     clause: Clause
@@ -134,6 +140,8 @@ class ClauseReading:
     thruster_words: bool = False
     imperative: bool = False
     rovs: tuple[str, ...] = ()
+    nothing_else: bool = False
+    explicit_rovs: bool = False
 
 
 @dataclass
@@ -215,6 +223,8 @@ def read_clause(
     check_docking(reading)
     refuse_bare_rovs(reading)
     collect_roles(ctx, reading)
+    if reading.nothing_else and not dry_run:
+        ctx.builder.narrow = True
     check_companions(cl)
     if is_thruster_fact(reading):
         return None  # a statement of fact, checked by check_stated_fact
@@ -377,7 +387,7 @@ def collect_roles(ctx: ReadingContext, reading: ClauseReading) -> None:
         p = it.payload
         r = roles[idx]
         if isinstance(p, CageRef):
-            if p.disjunctive and not reading.negated:
+            if p.disjunctive and not reading.negated and not except_mode:
                 raise IntentError(f"'{p.text}' in '{cl.text}': a choice between cages "
                                   "cannot be expressed; name the cages to inspect")
             (reading.except_cages if except_mode else reading.cages).append(p)
@@ -386,13 +396,15 @@ def collect_roles(ctx: ReadingContext, reading: ClauseReading) -> None:
             if p.kind == "any":
                 raise IntentError(f"'{it.text}' in '{cl.text}' does not say which ROV")
             ids = ctx.rovs_of(p)
+            if p.kind in ("ids", "partner") or (p.kind == "all" and (p.both or p.count)):
+                reading.explicit_rovs = True
             if idx > 0 and items[idx - 1].text == "without":
                 without = without + ids
             elif except_mode:
                 except_rovs = except_rovs + ids
                 except_mode = False
-            elif prev in ("WITH", "FOR", "TO") or (verb_seen and prev != "USE"):
-                agents = agents + ids
+            elif prev in ("WITH", "FOR", "TO") or verb_seen:
+                agents = agents + ids  # "inspect cages 1-3 with / using ROV1"
             elif subject and prev != "USE":
                 agents = agents + ids
             else:
@@ -427,8 +439,13 @@ def _read_only(reading: ClauseReading, idx: int) -> None:
     items = reading.clause.items
     nxt = items[idx + 1] if idx + 1 < len(items) else None
     after_rov = idx > 0 and isinstance(items[idx - 1].payload, RovRef)
+    if "nothing else" in items[idx].text or "no other" in items[idx].text:
+        reading.nothing_else = True
     if nxt is not None and isinstance(nxt.payload, RovRef):
         reading.only_rov = True
+    elif (nxt is not None and nxt.role == "USE" and idx + 2 < len(items)
+          and isinstance(items[idx + 2].payload, RovRef)):
+        reading.only_rov = True  # "just use ROV2 to ..."
     elif after_rov and (nxt is None or nxt.role not in (
             "INSPECT", "SKIP", "MODAL", "PERMIT", "ASSIGN", "BE", "CAGES")):
         reading.only_rov = True
@@ -659,6 +676,10 @@ def apply_idle(ctx: ReadingContext, reading: ClauseReading) -> bool:
         for r in rovs:
             b.make_idle(r)
         return True
+    if neg and rovs and not cages and not rs - {"ROVS", "SKIP", "BE", "FILLER", "MODAL"}:
+        for r in rovs:  # "ROV3 excluded", "skip ROV3"
+            b.make_idle(r)
+        return True
     return False
 
 
@@ -699,6 +720,7 @@ def apply_cages(
     sentence_then: bool,
 ) -> ClauseOutcome:
     """Record the clause's cages: excluded, the mission's, or assigned to its ROV(s)."""
+    ctx.clause_rovs = reading.rovs
     sel = select_cages(ctx, reading)
     if reading.negated:
         return apply_excluded_cages(ctx, reading, sel)
@@ -708,7 +730,10 @@ def apply_cages(
     if not reading.rovs:
         return _apply_mission_cages(ctx, reading, sel)
     if reading.imperative and not reading.subject and not sel.rest:
-        ctx.builder.add_global(sel.ids)  # "Inspect cages 1-3 with ROV1": the mission's cages
+        # "Inspect cages 1-3 with ROV1": the mission's cages
+        ctx.builder.add_global([c for c in sel.ids if c not in sel.except_ids])
+    elif reading.imperative and not reading.subject:
+        ctx.builder.global_rest = True  # "..., and the other cages with ROV2": all the rest
     if len(reading.rovs) > 1:
         return _apply_several_rovs_cages(ctx, reading, sel)
     return apply_one_rov_cages(ctx, reading, sel, prev_subject=prev_subject,
@@ -768,22 +793,24 @@ def _apply_depth_selections(ctx: ReadingContext, reading: ClauseReading,
     b = ctx.builder
     rovs = reading.rovs
     for d in sel.depth_refs:
-        if d.kind == "shallow" and (reading.only_cages or rovs):
-            if rovs:
-                for r in rovs:
-                    b.set_depth(r, DEEP_NET_DEPTH_M)
-                continue
+        # "ROV2 may only inspect shallow cages": a depth limit; "use ROV2 for the shallow
+        # pens": ROV2's cages
+        if d.kind == "shallow" and rovs and (reading.only_cages or reading.permit
+                                             or len(rovs) > 1):
+            for r in rovs:
+                b.set_depth(r, DEEP_NET_DEPTH_M)
+            continue
         depth_ids = ctx.cages_of(d)
-        if rovs and len(rovs) == 1:
+        if rovs:
             sel.ids.extend(c for c in depth_ids if c not in sel.ids)
-        elif not rovs:
+        else:
+            if sel.ordered and len(ctx.scenario.rov_ids) > 1:
+                raise IntentError(f"'{reading.clause.text}' asks for an order but names no "
+                                  "ROV to keep it; say which ROV inspects them in that order")
             b.add_global(depth_ids)
             if d.kind == "shallow":
                 b.global_excluded.extend(c.id for c in ctx.scenario.cages
                                          if c.id not in depth_ids)
-        else:
-            raise IntentError(f"'{reading.clause.text}': '{d.text}' for several ROVs is not "
-                              "supported")
 
 
 def _apply_no_named_cages(ctx: ReadingContext, reading: ClauseReading,
@@ -854,13 +881,19 @@ def _apply_several_rovs_cages(ctx: ReadingContext, reading: ClauseReading,
     if sel.ordered:
         raise IntentError(f"'{cl.text}' gives an order to several ROVs at once; "
                           "give each ROV its own list")
+    if reading.explicit_rovs:
+        for r in rovs:
+            b.check_capable.append((r, cl.text))
     if sel.rest:
-        raise IntentError(f"'{cl.text}': 'the rest' for several ROVs is ambiguous")
+        if len(sel.plain_refs) > 1 or sel.ids:
+            raise IntentError(f"'{cl.text}' mixes 'the rest' with named cages; split it")
+        b.team_rest.append((rovs, cl.text))  # the rest, shared by these ROVs only
+        return [], subject
     if not subject and not reading.role_set & {"INSPECT", "ASSIGN", "USE", "MODAL"}:
         raise IntentError(f"could not understand '{cl.text}'")
     is_all = all(c.kind == "all" for c in sel.plain_refs) and sel.plain_refs
     if all_rovs or is_all:
-        if not all_rovs:
+        if not all_rovs and not (sel.has_quantity and not reading.use):
             for r in rovs:
                 if r not in b.used:
                     b.used.append(r)
@@ -921,12 +954,22 @@ def apply_one_rov_cages(
     if exc:
         ids = [c for c in ids if c not in exc]
     exclusive = only_cages or not modal
-    if only_rov and not only_cages:
+    if only_rov and not only_cages and not reading.permit and ids and not rest:
+        # "only ROV1 should inspect cages 2 and 4", "use only ROV1 for cages 2 and 4": the
+        # mission is these cages, and ROV1 the one vehicle (issue 9: never widen to all cages)
+        b.add_global(ids)
+        if rov not in b.used:
+            b.used.append(rov)
+        exclusive = True
+    elif only_rov and not only_cages:
         exclusive = False
+    order_word = reading.order_word or (cl.then_before and rov in b.assignments)
     p = PendingAssignment(rov, [] if rest else ids, rest=rest,
                           ordered=sel.ordered and (len(ids) > 1 or rest),
                           exclusive=exclusive, except_cages=exc,
-                          order_word=reading.order_word, clause=cl.text)
+                          order_word=order_word, clause=cl.text,
+                          rest_count=next((c.count for c in sel.plain_refs if c.kind == "rest"),
+                                          None))
     b.assign(p)
     b.check_capable.append((rov, cl.text))
     if reading.order_word and len(ids) == 1 and not rest:

@@ -13,6 +13,7 @@ from typing import NamedTuple
 from aquachat.planning.intent import IntentError
 from aquachat.planning.interpret.builder import IntentBuilder
 from aquachat.planning.interpret.chunker import CageRef, Chunk, RovRef, StationRef, ThrusterRef
+from aquachat.planning.interpret.ranking import first_cages, last_cages, nearest_cages
 from aquachat.world.models import Scenario
 
 __all__ = [
@@ -114,6 +115,8 @@ class ReadingContext:
         self.builder = IntentBuilder(scenario)
         self.last_rovs: tuple[str, ...] = ()
         self.last_flags = ContinuationFlags()
+        #: the ROVs of the clause being read ("the two nearest cages" are nearest to them)
+        self.clause_rovs: tuple[str, ...] = ()
 
     def rovs_of(self, ref: RovRef) -> tuple[str, ...]:
         """ROV ids of a reference (a pronoun: the ROVs named last); they become the last named.
@@ -139,6 +142,15 @@ class ReadingContext:
             if not self.last_rovs:
                 raise IntentError(f"'{ref.text}' refers to no ROV named before it")
             return self.last_rovs
+        elif ref.kind == "partner":
+            others = tuple(r for r in ids if r not in self.last_rovs)
+            if len(self.last_rovs) != 1 or len(others) != 1:
+                named = ", ".join(self.last_rovs) or "no ROV"
+                raise IntentError(
+                    f"'{ref.text}' is ambiguous: after {named} it could be "
+                    f"{' or '.join(others) or 'no ROV'} (the world has {len(ids)} ROVs: "
+                    f"{', '.join(ids)}); name the ROV")
+            res = others
         else:
             if ref.both and len(ids) != 2:
                 raise IntentError(f"'{ref.text}' but the world has {len(ids)} ROVs "
@@ -174,11 +186,68 @@ class ReadingContext:
                 raise IntentError(f"'{ref.text}' but the world has {len(sc.cage_ids)} cages "
                                   f"({compact_cage_list(sc.cage_ids, sc.cage_ids)})")
             return sc.cage_ids
-        if ref.kind == "deep":
-            return tuple(c.id for c in sc.cages if c.depth > DEEP_NET_DEPTH_M + 1e-9)
-        if ref.kind == "shallow":
-            return tuple(c.id for c in sc.cages if c.depth <= DEEP_NET_DEPTH_M + 1e-9)
+        if ref.kind in ("first", "last", "nearest"):
+            return self.ranked_cages(ref)
+        if ref.kind in ("deep", "shallow"):
+            deep = ref.kind == "deep"
+            out = tuple(c.id for c in sc.cages if (c.depth > DEEP_NET_DEPTH_M + 1e-9) == deep)
+            if ref.count is not None and ref.count != len(out):
+                raise IntentError(f"'{ref.text}' but the world has {len(out)} {ref.kind} "
+                                  f"cages ({', '.join(out) or 'none'})")
+            return out
         return ()
+
+    def ranked_cages(self, ref: CageRef) -> tuple[str, ...]:
+        """Cages by rank: the first / last by number, or the nearest to an ROV or station.
+
+        Raises
+        ------
+        IntentError
+            No count ("the nearest cages"), no anchor to measure from, an anchor that is not
+            one ROV or one station, a count the world cannot give, a tie at the cut.
+        """
+        sc = self.scenario
+        if ref.count is None:
+            raise IntentError(f"'{ref.text}' does not say how many cages; say e.g. 'the two "
+                              "nearest cages'")
+        if ref.kind == "first":
+            return first_cages(ref.count, sc, ref.text)
+        if ref.kind == "last":
+            return last_cages(ref.count, sc, ref.text)
+        name, xy = self._anchor(ref)
+        return nearest_cages(ref.count, name, xy, sc, ref.text)
+
+    def _anchor(self, ref: CageRef) -> tuple[str, tuple[float, float]]:
+        """The id and horizontal position (m) "nearest" is measured from."""
+        sc = self.scenario
+        kind, number = ref.anchor if ref.anchor is not None else ("clause", None)
+        if kind == "station":
+            if number is None:
+                if len(sc.docking_stations) != 1:
+                    raise IntentError(
+                        f"'{ref.text}' is ambiguous: which docking station? (the world has "
+                        f"{', '.join(sc.station_ids)})")
+                st = sc.docking_stations[0]
+            else:
+                sid = f"docking_station_{number}"
+                if sid not in sc.station_by_id:
+                    raise IntentError(f"'{ref.text}' names {sid}, but the world has no {sid} "
+                                      f"(stations: {', '.join(sc.station_ids)})")
+                st = sc.station_by_id[sid]
+            return st.id, (st.x, st.y)
+        if kind == "rov":
+            rid = f"ROV{number}"
+            if rid not in sc.rov_by_id:
+                raise IntentError(f"'{ref.text}' names {rid}, but the world has no {rid} "
+                                  f"(ROVs: {', '.join(sc.rov_ids)})")
+            rovs: tuple[str, ...] = (rid,)
+        else:
+            rovs = self.last_rovs if kind == "pronoun" else self.clause_rovs
+        if len(rovs) != 1:
+            raise IntentError(f"'{ref.text}': nearest to what? name one ROV or docking station "
+                              "(e.g. 'the two cages nearest to ROV1')")
+        pos = sc.rov_by_id[rovs[0]].position
+        return rovs[0], (pos[0], pos[1])
 
     def station_check(self, ref: StationRef) -> None:
         """Refuse a docking station the world lacks."""
@@ -193,8 +262,10 @@ class ReadingContext:
         for it in items:
             p = it.payload
             if isinstance(p, CageRef):
+                if p.kind == "nearest" and (p.anchor is None or p.anchor[0] == "pronoun"):
+                    continue  # measured from the clause's ROV: resolved when it is read
                 self.cages_of(p)
-            elif isinstance(p, RovRef) and p.kind != "pronoun":
+            elif isinstance(p, RovRef) and p.kind not in ("pronoun", "partner"):
                 saved = self.last_rovs
                 self.rovs_of(p)
                 self.last_rovs = saved

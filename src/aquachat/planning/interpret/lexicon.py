@@ -17,7 +17,9 @@ order"; ``EXCEPT`` except/but not; ``IF`` / ``UNLESS`` a condition; ``DESPITE`` 
 ``CMP_MAX`` / ``CMP_LE`` / ``CMP_MIN`` / ``CMP_GE`` comparisons; ``ASIF`` "as if", "start with";
 ``THRUSTER`` / ``FAILED`` / ``HEALTHY`` / ``VERTICAL`` / ``HORIZONTAL`` thruster-state words;
 ``DEPTH``; ``DISTANCE``; ``METHOD``; ``DIRECTION`` (both always refused); ``CONJ`` clause
-conjunctions; ``FILLER`` politeness and words that add nothing. A phrase listed under several roles
+conjunctions; ``FILLER`` politeness, hedges and words that add nothing; ``WORKLOAD`` a share of
+the work ("most", "evenly": refused); ``VAGUE`` a quantity of cages that names none ("some":
+refused). A phrase listed under several roles
 gets the first in :data:`ROLE_PRECEDENCE`.
 """
 
@@ -57,11 +59,11 @@ NUMBER_WORDS: Mapping[str, int] = MappingProxyType({
     "nine": 9, "ten": 10, "eleven": 11, "twelve": 12,
 })
 #: nouns naming a cage (singular / plural; "ones" only after an adjective: "the other ones")
-CAGE_NOUNS_SINGULAR: frozenset[str] = frozenset({"cage", "net", "pen"})
-CAGE_NOUNS_PLURAL: frozenset[str] = frozenset({"cages", "nets", "pens", "ones"})
+CAGE_NOUNS_SINGULAR: frozenset[str] = frozenset({"cage", "net", "pen", "enclosure"})
+CAGE_NOUNS_PLURAL: frozenset[str] = frozenset({"cages", "nets", "pens", "enclosures", "ones"})
 #: nouns naming an ROV (singular / plural)
-ROV_NOUNS_SINGULAR: frozenset[str] = frozenset({"rov", "vehicle", "robot", "drone"})
-ROV_NOUNS_PLURAL: frozenset[str] = frozenset({"rovs", "vehicles", "robots", "drones"})
+ROV_NOUNS_SINGULAR: frozenset[str] = frozenset({"rov", "vehicle", "robot", "drone", "unit"})
+ROV_NOUNS_PLURAL: frozenset[str] = frozenset({"rovs", "vehicles", "robots", "drones", "units"})
 #: words between two ids that make a range ("cages 1-3", "1 to 3", "1 through 3")
 RANGE_WORDS: frozenset[str] = frozenset({"-", "to", "through", "thru", "till", "until"})
 #: marks between a noun and its id ("rov-1", "cage #1", "cage no. 1")
@@ -104,7 +106,10 @@ _PHRASE_LISTS: dict[str, list[str]] = {
        "did", "doing", "done", "take", "takes", "took", "taking", "taken",
        "look at", "looks at", "take care of", "takes care of", "deal with", "deals with",
        "responsible for", "in charge of", "get", "gets", "is inspected", "are inspected",
-       "be inspected", "be checked", "be covered", "be surveyed", "be scanned", "be visited"],
+       "be inspected", "be checked", "be covered", "be surveyed", "be scanned", "be visited",
+       "look over", "looks over", "looking over", "looked over", "go over", "goes over",
+       "have a look at", "take a look at", "looked at", "looking at", "be done",
+       "go to", "goes to", "go to work on"],
     "ASSIGN": inflect("assign", "allocate", "task", "dispatch", "deploy", "delegate")
     + ["let", "lets", "have", "make", "send", "sends", "sent", "give", "gives", "given"],
     "USE": inflect("use", "utilise", "utilize", "employ") + ["make use of"],
@@ -115,7 +120,9 @@ _PHRASE_LISTS: dict[str, list[str]] = {
              "parked", "sit out", "sits out", "stay out", "stays out", "do nothing",
              "does nothing", "at rest", "rest", "rests", "stay put", "stays put",
              "stay home", "stays home", "not participate", "out of the mission",
-             "excluded", "inactive", "off"],
+             "excluded", "inactive", "off", "docks right away", "dock right away",
+             "docks at once", "dock at once", "docks immediately", "dock immediately",
+             "at the dock", "stays home", "stays docked", "stay docked"],
     "BE": ["be", "is", "are", "was", "were", "stay", "stays", "remain", "remains", "keep",
            "keeps", "leave", "leaves", "been", "being", "kept", "left", "go", "goes",
            "going", "used", "has", "had"],
@@ -127,7 +134,8 @@ _PHRASE_LISTS: dict[str, list[str]] = {
             "shan't", "isn't", "aren't", "wasn't", "didn't", "without", "none", "nor"],
     "SKIP": inflect("skip", "avoid", "exclude", "omit") + [
         "leave out", "leaves out", "stay away from", "stays away from", "keep away from",
-        "keep clear of", "steer clear of", "refrain from"],
+        "keep clear of", "steer clear of", "refrain from", "away from", "out of",
+        "clear of", "leave aside"],
     "MODAL": ["must", "should", "shall", "will", "has to", "have to", "had to", "need to",
               "needs to", "is to", "are to", "is required to", "are required to",
               "required to", "ought to", "is supposed to", "supposed to", "need", "needs",
@@ -168,7 +176,7 @@ _PHRASE_LISTS: dict[str, list[str]] = {
                 "battery budget", "budget", "capacity"],
     "CMP_MAX": ["under", "below", "less than", "lower than", "max", "maximum",
                 "limited to", "capped at", "cap of", "cap", "capped", "limit of",
-                "not exceeding", "within", "a maximum of"],
+                "not exceeding", "within", "a maximum of", "as capped at"],
     "CMP_LE": ["at most", "no more than", "not more than", "up to", "not above",
                "no higher than", "not higher than", "not over"],
     "CMP_MIN": ["above", "over", "more than", "higher than", "greater than", "minimum",
@@ -192,7 +200,8 @@ _PHRASE_LISTS: dict[str, list[str]] = {
     "DEPTH": ["deep", "deeper", "depth", "depths", "deeper than", "shallower than",
               "less deep than", "lower than the surface", "below the surface",
               "under water", "underwater", "max depth", "maximum depth", "depth limit",
-              "shallower", "shallow"],
+              "shallower", "shallow", "go down to", "goes down to", "dive below",
+              "dives below", "dive deeper than", "dive", "dives", "go below", "goes below"],
     "DISTANCE": ["distance", "standoff", "stand-off", "away", "from", "closer", "close",
                  "further", "farther", "nearer", "offset"],
     "METHOD": ["method", "methods", "mode", "technique", "fast", "quick", "thorough",
@@ -229,9 +238,24 @@ _PHRASE_LISTS: dict[str, list[str]] = {
         "you", "i", "we", "me", "us", "our", "my", "then", "so", "is", "are", "be",
         "assigned", "aquachat", "fishnets", "fishnet", "which", "who", "what",
         "do the", "instead", "meanwhile", "simultaneously", "in parallel", "together",
-        "jointly", "between them", "team", "fleet", "whatever", "any", "some",
+        "jointly", "between them", "team", "fleet", "whatever", "any",
         "appropriately", "sensibly", "properly", "carefully", "thoroughly",
+        # hedges and politeness (never change what is asked)
+        "if possible", "where possible", "when possible", "whenever possible",
+        "if you can", "whenever necessary", "whenever needed", "whenever required",
+        "would you mind", "do you mind", "would you please", "could you please",
+        "i'd appreciate it if you could", "thank you very much", "many thanks", "cheers",
+        "there", "because", "since",
     ],
+    # a share of the work the intent cannot state (refused with the reason)
+    "WORKLOAD": ["most", "most of", "the most", "majority", "the majority of", "bulk",
+                 "the bulk of", "evenly", "equally", "fairly", "even split", "balance",
+                 "balanced", "share", "shares", "sharing", "split", "splits", "divide",
+                 "divides", "spread", "half", "half of", "more than half", "less", "fewer",
+                 "more work", "less work"],
+    # a quantity of cages that does not say which (refused)
+    "VAGUE": ["some", "some of", "a few", "few", "several", "a couple of", "couple",
+              "certain", "a number of", "a handful of", "various"],
 }
 
 #: every role's words and fixed phrases (multi-word phrases are space-separated)
@@ -241,7 +265,8 @@ ROLE_PHRASES: Mapping[str, tuple[str, ...]] = MappingProxyType(
 #: which role a phrase listed under several roles gets: the earliest here (most specific first)
 ROLE_PRECEDENCE: tuple[str, ...] = (
     "BREAK", "DESPITE", "IF", "UNLESS", "EXCEPT", "UNORDERED", "ORDER", "CMP_LE", "CMP_GE",
-    "CMP_MAX", "CMP_MIN", "ASIF", "SKIP", "IDLE", "DOCK", "INSPECT", "ASSIGN", "USE", "MODAL",
+    "CMP_MAX", "CMP_MIN", "ASIF", "WORKLOAD", "VAGUE", "SKIP", "IDLE", "DOCK", "INSPECT",
+    "ASSIGN", "USE", "MODAL",
     "PERMIT", "NEG", "ONLY", "ALONE", "THRUSTER", "FAILED", "HEALTHY", "VERTICAL", "HORIZONTAL",
     "DEPTH", "DISTANCE", "METHOD", "DIRECTION", "BATTERY", "RULE", "WITH", "FOR", "TO", "BE",
     "CONJ", "FILLER",

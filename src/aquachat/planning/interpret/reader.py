@@ -10,12 +10,13 @@ its semantics are described in :mod:`aquachat.planning.interpret`.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from aquachat.planning.controllability import lost_dofs
 from aquachat.planning.intent import IntentError, MissionIntent
 from aquachat.planning.interpret.builder import PendingAssignment, build_intent
-from aquachat.planning.interpret.chunker import Chunk, Chunker, RovRef
+from aquachat.planning.interpret.chunker import CageRef, Chunk, Chunker, RovRef
 from aquachat.planning.interpret.clauses import read_clause
 from aquachat.planning.interpret.conditions import (
     Condition,
@@ -28,6 +29,11 @@ from aquachat.planning.interpret.context import (
     ReadingContext,
     compact_cage_list,
 )
+from aquachat.planning.interpret.explain import (
+    ExplainedSpan,
+    builder_snapshot,
+    snapshot_changes,
+)
 from aquachat.planning.interpret.lexer import normalise, tokenize
 from aquachat.planning.interpret.sentences import Clause, has_order_adverb, split_sentences
 from aquachat.planning.interpret.tagger import tag
@@ -38,6 +44,7 @@ __all__ = [
     "InstructionReader",
     "InterpretResult",
     "describe_intent",
+    "explain",
     "interpret",
     "interpret_with_notes",
 ]
@@ -74,8 +81,10 @@ class InstructionReader:
         The normalised instruction.
     """
 
-    def __init__(self, scenario: Scenario, norm: str) -> None:
+    def __init__(self, scenario: Scenario, norm: str, *, trace: bool = False) -> None:
         self.context = ReadingContext(scenario, norm)
+        #: with ``trace``: (clause, what it changed in the intent) per clause read
+        self.trace: list[tuple[Clause, list[str]]] | None = [] if trace else None
 
     def read(self, items: list[Chunk]) -> None:
         """Read the tagged chunks of the whole instruction.
@@ -90,16 +99,19 @@ class InstructionReader:
         if not any(it.role not in ("SEP", "END", "FILLER", "CONJ", "THEN") for it in items):
             raise IntentError("the instruction is empty; say what to inspect, e.g. "
                               "'Inspect all fish nets.'")
+        refuse_vague_or_workload(items, ctx)
         unknown = [it.text for it in items if it.role == "UNKNOWN"]
         if unknown:
             # check names first so "cage 9" is reported as such even next to unknown words
             ctx.check_names(items)
             understood = " ".join(it.text for it in items if it.role not in ("UNKNOWN",))
             words = ", ".join(f"'{w}'" for w in dict.fromkeys(unknown))
-            raise IntentError(
+            err = IntentError(
                 f"could not understand {words} in the instruction; understood only: "
                 f"'{understood.strip() or '(nothing)'}' - rephrase without those words"
             )
+            err.understood_items = [it for it in items if it.role != "UNKNOWN"]  # type: ignore[attr-defined]
+            raise err
         ctx.check_names(items)
         for sentence in split_sentences(items, ctx.norm):
             self.sentence(sentence)
@@ -153,8 +165,12 @@ class InstructionReader:
             for cl in clauses:
                 check_stated_fact(ctx, cl)
         # a final order adverb distributes over parallel assignments
-        distribute = len(clauses) > 1 and has_order_adverb(clauses[-1]) and not any(
-            has_order_adverb(c) for c in clauses[:-1])
+        # (a trailing "..., docking whenever necessary" does not hide it)
+        body = list(clauses)
+        while len(body) > 1 and set(body[-1].roles()) <= _NO_TASK_ROLES:
+            body.pop()
+        distribute = len(body) > 1 and has_order_adverb(body[-1]) and not any(
+            has_order_adverb(c) for c in body[:-1])
         if cond is not None and not cond.holds_for:
             for cl in clauses:
                 read_clause(ctx, cl, default_rovs=(), dry_run=True)
@@ -167,14 +183,51 @@ class InstructionReader:
         made: list[PendingAssignment] = []
         prev_subject: tuple[str, ...] = ()
         for k, cl in enumerate(clauses):
+            before = builder_snapshot(ctx.builder) if self.trace is not None else None
             got = read_clause(ctx, cl, default_rovs=default_rovs, prev_subject=prev_subject,
                               sentence_then=k > 0 and cl.then_before)
+            if self.trace is not None and before is not None:
+                self.trace.append((cl, snapshot_changes(before, builder_snapshot(ctx.builder))))
             if got is not None:
                 made.extend(got[0])
                 prev_subject = got[1]
         if distribute:
             for p in made:
                 p.ordered = p.ordered or len(p.cages) > 1 or p.rest
+
+
+#: roles of a clause that asks for nothing (docking is a rule, politeness adds nothing)
+_NO_TASK_ROLES = frozenset({"DOCK", "FILLER", "BE", "STATION"})
+
+
+def refuse_vague_or_workload(items: Sequence[Chunk], ctx: ReadingContext) -> None:
+    """Refuse a share of the work ("most", "evenly") or a vague quantity ("some cages").
+
+    A mission intent names cages per ROV; a share cannot be written in it, and reading one
+    silently (as no constraint, or as a guessed split) would plan another job. The refusal says
+    so and suggests an explicit split.
+
+    Raises
+    ------
+    IntentError
+        When any such word is present.
+    """
+    sc = ctx.scenario
+    for it in items:
+        if it.role == "WORKLOAD":
+            cages = sc.cage_ids
+            rovs = [r.id for r in sc.rovs if keeps_control(r)] or list(sc.rov_ids)
+            half = (len(cages) + 1) // 2
+            example = (f"{rovs[0]} inspects {compact_cage_list(cages[:half], cages)}; "
+                       f"{rovs[1]} inspects the rest" if len(rovs) > 1 else
+                       f"{rovs[0]} inspects {compact_cage_list(cages, cages)}")
+            raise IntentError(
+                f"'{it.text}' asks for a share of the work, which a mission intent cannot "
+                "state (it names the cages of each ROV); name the cages for each ROV - "
+                f"did you mean, for example: '{example}'?")
+        if it.role == "VAGUE":
+            raise IntentError(f"'{it.text}' does not say which cages; name the cages (e.g. "
+                              f"'cages 1-3') or say 'all cages'")
 
 
 def _check_capability(ctx: ReadingContext) -> None:
@@ -232,16 +285,83 @@ def interpret_with_notes(instruction: str, scenario: Scenario) -> InterpretResul
         raise IntentError(f"instruction: {len(instruction)} characters is longer than the "
                           f"limit of {MAX_INSTRUCTION_CHARS}")
     norm = normalise(instruction)
-    tokens = tokenize(instruction)
-    items = tag(Chunker(tokens, norm).run())
-    reader = InstructionReader(scenario, norm)
+    items = tag(Chunker(tokenize(instruction), norm).run())
+    try:
+        result, _ = _read_items(items, scenario, norm, instruction)
+    except IntentError as err:
+        understood = getattr(err, "understood_items", None)
+        if understood is None:
+            raise
+        raise IntentError(err.reason + _suggestion(understood, scenario, norm)) from None
+    return result
+
+
+def _read_items(items: list[Chunk], scenario: Scenario, norm: str, text: str, *,
+                trace: bool = False) -> tuple[InterpretResult, InstructionReader]:
+    """Read tagged chunks into a checked intent with its notes (and the reader, for traces)."""
+    reader = InstructionReader(scenario, norm, trace=trace)
     reader.read(items)
     ctx = reader.context
-    intent = build_intent(ctx.builder, instruction)
+    intent = build_intent(ctx.builder, text)
     notes = list(ctx.builder.notes)
     _check_capability(ctx)
     notes.extend(_battery_cap_notes(intent, scenario))
-    return InterpretResult(intent=intent, notes=tuple(dict.fromkeys(notes)))
+    return InterpretResult(intent=intent, notes=tuple(dict.fromkeys(notes))), reader
+
+
+def _suggestion(understood: list[Chunk], scenario: Scenario, norm: str) -> str:
+    """"; did you mean: <the intent without the words not understood>?" when that reads, and
+    differs from the default of inspecting every cage with no constraint (which would suggest
+    nothing the operator said)."""
+    try:
+        res, _ = _read_items(understood, scenario, norm, "")
+    except IntentError:
+        return ""
+    plain = MissionIntent.inspect_all(scenario, text="")
+    if res.intent == plain and any(isinstance(it.payload, CageRef | RovRef)
+                                   and getattr(it.payload, "kind", "") != "all"
+                                   for it in understood):
+        return ""
+    return f"; did you mean: {describe_intent(res.intent, scenario)}?"
+
+
+def explain(instruction: str, scenario: Scenario) -> tuple[ExplainedSpan, ...]:
+    """Which words of an instruction produced which part of its intent.
+
+    Parameters
+    ----------
+    instruction : str
+        Free text (as for :func:`interpret`).
+    scenario : Scenario
+        The world.
+
+    Returns
+    -------
+    tuple of ExplainedSpan
+        One per part a clause produced (its character range in ``instruction``), then the
+        decisions about the whole instruction (``start == end``): the cages inspected when no
+        clause names them, and the final intent.
+
+    Raises
+    ------
+    IntentError
+        As :func:`interpret` (an instruction that is refused has nothing to explain).
+    """
+    norm = normalise(instruction)
+    items = tag(Chunker(tokenize(instruction), norm).run())
+    result, reader = _read_items(items, scenario, norm, instruction, trace=True)
+    spans: list[ExplainedSpan] = []
+    for cl, parts in reader.trace or ():
+        start = min(it.start for it in cl.items)
+        end = max(it.end for it in cl.items)
+        spans.extend(ExplainedSpan(start, end, instruction[start:end], part) for part in parts)
+    b = reader.context.builder
+    n = len(instruction)
+    if b.global_cages is None and not b.global_rest and not b.narrow:
+        spans.append(ExplainedSpan(n, n, "", "no words name the mission's cages: "
+                                   "every cage of the world is inspected (RULES.md §5)"))
+    spans.append(ExplainedSpan(n, n, "", f"intent: {describe_intent(result.intent, scenario)}"))
+    return tuple(spans)
 
 
 def interpret(instruction: str, scenario: Scenario) -> MissionIntent:

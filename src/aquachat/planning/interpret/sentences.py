@@ -53,7 +53,12 @@ class Clause:
             return ""
         if not self.norm:
             return " ".join(it.text for it in self.items)
-        return self.norm[self.items[0].start:self.items[-1].end]
+        start = min(it.start for it in self.items)
+        end = max(it.end for it in self.items)
+        if all(a.end <= b.start for a, b in zip(self.items, self.items[1:], strict=False)):
+            return self.norm[start:end]
+        # a fragment moved after its clause ("apart from cage 2, inspect ..."): in reading order
+        return " ".join(self.norm[it.start:it.end] for it in self.items)
 
     def roles(self) -> list[str]:
         """The chunks' roles, in order."""
@@ -69,7 +74,10 @@ def split_sentences(items: Sequence[Chunk], norm: str) -> list[list[Clause]]:
     sentences: list[list[Clause]] = []
     cur: list[Clause] = []
     clause = Clause([], norm)
-    for it in items:
+    for k, it in enumerate(items):
+        if _is_except_but(items, k):
+            clause.items.append(Chunk("EXCEPT", "but", None, it.start, it.end))
+            continue
         if it.role == "END":
             if clause.items:
                 cur.append(clause)
@@ -90,7 +98,77 @@ def split_sentences(items: Sequence[Chunk], norm: str) -> list[list[Clause]]:
         cur.append(clause)
     if cur:
         sentences.append(cur)
-    return [[part for cl in sent for part in split_condition(cl)] for sent in sentences]
+    return [merge_fragments([part for cl in sent for part in split_condition(cl)])
+            for sent in sentences]
+
+
+def _is_except_but(items: Sequence[Chunk], k: int) -> bool:
+    """"all cages but cage 5", "anything but cage 4": "but" between all cages and named ones
+    is "except", not a clause break."""
+    if items[k].text != "but" or k == 0 or k + 1 >= len(items):
+        return False
+    before, after = items[k - 1].payload, items[k + 1].payload
+    return (isinstance(before, CageRef) and before.kind == "all"
+            and isinstance(after, CageRef) and after.kind == "ids")
+
+
+#: roles a fragment clause may have besides its core (they add nothing on their own)
+_FRAGMENT_FILL = frozenset({"FILLER", "BE"})
+
+
+def _core(cl: Clause) -> list[str]:
+    return [r for r in cl.roles() if r not in _FRAGMENT_FILL]
+
+
+def _is_exception(cl: Clause) -> bool:
+    """"apart from cage 2", "except for the deep pens": an exception with nothing else."""
+    core = _core(cl)
+    return len(core) >= 2 and core[0] == "EXCEPT" and set(core[1:]) == {"CAGES"}
+
+
+def _is_agent_phrase(cl: Clause) -> bool:
+    """"with ROV1", "using ROV1 exclusively", "by ROV2 only": who does the previous clause."""
+    core = _core(cl)
+    return (len(core) >= 2 and core[0] in ("WITH", "USE") and core[1] == "ROVS"
+            and set(core[2:]) <= {"ONLY", "ALONE"})
+
+
+def _is_vocative(cl: Clause, nxt: Clause) -> bool:
+    """"ROV2, inspect cage 4": the ROV addressed, then an imperative."""
+    core, after = _core(cl), _core(nxt)
+    return core == ["ROVS"] and bool(after) and after[0] in ("INSPECT", "ASSIGN", "USE",
+                                                              "SKIP", "DOCK")
+
+
+def merge_fragments(clauses: list[Clause]) -> list[Clause]:
+    """Re-attach fragments that the comma split from the clause they belong to.
+
+    An exception first in the sentence goes to the clause after it ("Apart from cage 2,
+    inspect all nets" reads as "inspect all nets apart from cage 2"), one later to the clause
+    before it ("Inspect cages 2-5, except cage 3"); an agent phrase (", with ROV1", ", using
+    ROV1 exclusively") to the clause before it; an addressed ROV ("ROV2, inspect ...") to the
+    imperative after it. A clause of politeness alone (", please") is dropped.
+    """
+    clauses = [cl for cl in clauses if _core(cl)]  # ", please", ", if possible": nothing
+    out: list[Clause] = []
+    pending: list[Chunk] = []
+    for k, cl in enumerate(clauses):
+        nxt = clauses[k + 1] if k + 1 < len(clauses) else None
+        if pending:
+            cl = Clause(cl.items + pending, cl.norm, cl.then_before)
+            pending = []
+        if _is_exception(cl) and not out and nxt is not None:
+            pending = cl.items
+            continue
+        if (_is_exception(cl) or _is_agent_phrase(cl)) and out:
+            prev = out[-1]
+            out[-1] = Clause(prev.items + cl.items, prev.norm, prev.then_before)
+            continue
+        if nxt is not None and _is_vocative(cl, nxt):
+            clauses[k + 1] = Clause(cl.items + nxt.items, nxt.norm, nxt.then_before)
+            continue
+        out.append(cl)
+    return out
 
 
 #: roles that end a condition written without a comma (the consequence starts there)
