@@ -89,7 +89,9 @@ Modules
 :mod:`~aquachat.planning.exact.search` (exact mode), :mod:`~aquachat.planning.exact.heuristic`
 (heuristic mode), :mod:`~aquachat.planning.exact.bounds` (lower bounds),
 :mod:`~aquachat.planning.exact.planner` (:func:`plan_exact`),
-:mod:`~aquachat.planning.exact.instances` (random worlds).
+:mod:`~aquachat.planning.exact.instances` (random worlds). The re-exported
+:data:`EXACT_MAX_SEQUENCES` is a copy: to force the heuristic mode, set it on
+:mod:`~aquachat.planning.exact.planner`.
 """
 
 from aquachat.planning.exact.instances import random_instance
