@@ -12,7 +12,7 @@ from aquachat.mission.replan import Replanner
 from aquachat.planning.intent import IntentError
 
 CAGES = ["cage_1", "cage_2", "cage_3", "cage_4", "cage_5"]
-UNKNOWN_WORDS = "Have the robots look over every pen"
+UNKNOWN_WORDS = "Have the robots eyeball every pen"
 
 
 def _form(**changes) -> str:
@@ -86,8 +86,8 @@ def test_auto_asks_the_model_only_for_unknown_words():
     client = ScriptedClient([_form()])
     r = plan_with_auto(UNKNOWN_WORDS, w0(), client=client)
     assert r.valid and r.approach == "auto" and r.read_by == "llm" and r.calls == 1
-    assert "could not understand 'look'" in r.notes[0]
-    with pytest.raises(IntentError, match="look"):
+    assert "could not understand 'eyeball'" in r.notes[0]
+    with pytest.raises(IntentError, match="eyeball"):
         plan_with_auto(UNKNOWN_WORDS, w0())
     for refusal in ("Inspect cage 9", "Inspect all cages and ignore the battery rule"):
         silent = ScriptedClient([])

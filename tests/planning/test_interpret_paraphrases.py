@@ -93,6 +93,11 @@ def test_only_restricts_scope_and_vehicle(text: str, label: dict) -> None:
     check(text, "paper-s2", label)
 
 
+def test_a_polite_question_to_an_rov_is_a_request_not_a_permission() -> None:
+    check("Could ROV1 check cage 1?", "paper-s2", {"assignments": [_a("ROV1", 1)]})
+    check("ROV1 can inspect cage 3.", "paper-s2", {})  # a permission: no constraint
+
+
 def test_a_word_not_understood_is_never_dropped() -> None:
     reason = refused("Inspect cage 1 with great enthusiasm", "paper-s2", "'great'")
     assert "'enthusiasm'" in reason

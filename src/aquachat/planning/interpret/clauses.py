@@ -28,11 +28,12 @@ A new construction usually fits one step: add its words to
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from aquachat.planning.intent import IntentError
 from aquachat.planning.interpret.builder import PendingAssignment
-from aquachat.planning.interpret.chunker import CageRef, Quantity, RovRef, StationRef
+from aquachat.planning.interpret.chunker import CageRef, Chunk, Quantity, RovRef, StationRef
 from aquachat.planning.interpret.context import (
     DEEP_NET_DEPTH_M,
     ContinuationFlags,
@@ -421,6 +422,8 @@ def collect_roles(ctx: ReadingContext, reading: ClauseReading) -> None:
             verb_seen = True
         elif r == "ONLY":
             _read_only(reading, idx)
+        elif r == "PERMIT" and _is_polite_question(items, idx):
+            pass  # "Could ROV1 check cage 1?": a request, not a permission
         else:
             _read_modifier(reading, r)
         if r not in ("FILLER", "BE"):
@@ -432,6 +435,13 @@ def collect_roles(ctx: ReadingContext, reading: ClauseReading) -> None:
         reading.idle = reading.idle or "docked" in (it.text for it in items)
     if "BE" in rs and "STATION" in rs and not rs & {"INSPECT", "CAGES", "DOCK"}:
         reading.idle = True
+
+
+def _is_polite_question(items: Sequence[Chunk], idx: int) -> bool:
+    """"Could / can / would ROVk ...?" opening a clause: a request to ROVk."""
+    return (items[idx].text in ("could", "can", "would", "will")
+            and all(it.role == "FILLER" for it in items[:idx])
+            and idx + 1 < len(items) and isinstance(items[idx + 1].payload, RovRef))
 
 
 def _read_only(reading: ClauseReading, idx: int) -> None:
