@@ -80,6 +80,14 @@ def test_truncated_json_is_named_as_truncated():
     assert "truncated at the token limit" in cut
 
 
+def test_a_reply_cut_at_the_token_limit_is_named_as_cut_not_as_text_around_json():
+    # a cut mission form whose inner assignment object is complete (Gemma 3 270M, 96 tokens)
+    text = ('{ "cages": ["cage_1", "cage_2"], "assignments": [ {"rov": "ROV1", "cages": '
+            '["cage_1"], "ordered": false, "exclusive": true}, {"rov": "ROV2", "cages": ["cage')
+    cut = read_plan_reply(text, finish_reason="length").findings[0].message
+    assert "truncated at the token limit" in cut and "text around" not in cut
+
+
 def test_intent_form_enums_are_the_world_ids():
     schema = intent_form_schema(w0())
     assert schema["properties"]["cages"]["items"]["enum"] == CAGES

@@ -14,7 +14,7 @@ from dataclasses import replace
 
 from aquachat.approaches.base import PlanResult
 from aquachat.approaches.exact import plan_with_exact
-from aquachat.approaches.llm_exact import plan_with_llm_exact
+from aquachat.approaches.llm_exact import INTENT_TOKENS, plan_with_llm_exact
 from aquachat.llm.client import LLMClient
 from aquachat.planning.intent import IntentError, MissionIntent
 from aquachat.planning.interpret import interpret_with_notes
@@ -36,6 +36,7 @@ def plan_with_auto(
     fallback: str | None = None,
     temperature: float = 0.0,
     seed: int | None = None,
+    max_tokens: int | None = INTENT_TOKENS,
     time_limit_s: float = 10.0,
 ) -> PlanResult:
     """Read with the interpreter, or with the model when the interpreter lacks the words.
@@ -49,7 +50,7 @@ def plan_with_auto(
         raised.
     intent : MissionIntent, optional
         Plan this intent (no reading).
-    repair, fallback, temperature, seed
+    repair, fallback, temperature, seed, max_tokens
         Passed to LLM+exact.
     time_limit_s : float
         Exact planner time limit (s).
@@ -77,7 +78,8 @@ def plan_with_auto(
             raise
         result = plan_with_llm_exact(instruction, scenario, client=client, repair=repair,
                                      fallback=fallback, temperature=temperature, seed=seed,
-                                     time_limit_s=time_limit_s, approach="auto")
+                                     max_tokens=max_tokens, time_limit_s=time_limit_s,
+                                     approach="auto")
         return replace(result, notes=(f"the rule-based interpreter {err.reason}; the model "
                                       "read the instruction instead",) + result.notes)
     result = plan_with_exact(instruction, scenario, intent=read.intent,

@@ -39,8 +39,12 @@ FORM_SOURCE = "These problems were found in it:"
 
 
 def read_intent_with_llm(session: ModelSession, instruction: str, scenario: Scenario,
-                         repair: int = 1) -> tuple[IntentReply, int]:
+                         repair: int = 1, max_tokens: int | None = INTENT_TOKENS,
+                         ) -> tuple[IntentReply, int]:
     """Ask the model for the mission form; up to ``repair`` more rounds with the findings.
+
+    Each call is capped at ``max_tokens`` completion tokens; a form cut there is rejected with
+    a finding that says so (and repaired like any other).
 
     Returns
     -------
@@ -54,7 +58,7 @@ def read_intent_with_llm(session: ModelSession, instruction: str, scenario: Scen
     while True:
         completion = session.ask(messages, purpose="intent" if repairs == 0 else "repair",
                                  schema=schema, schema_name="mission_form",
-                                 max_tokens=INTENT_TOKENS)
+                                 max_tokens=max_tokens)
         read = read_intent_reply(completion.text, scenario, instruction,
                                  finish_reason=completion.finish_reason)
         if read.ok or read.unknown_names or repairs >= repair:
@@ -74,6 +78,7 @@ def plan_with_llm_exact(
     fallback: str | None = None,
     temperature: float = 0.0,
     seed: int | None = None,
+    max_tokens: int | None = INTENT_TOKENS,
     time_limit_s: float = 10.0,
     approach: str = "llm+exact",
 ) -> PlanResult:
@@ -94,6 +99,8 @@ def plan_with_llm_exact(
         interpreter instead (reported as a fallback).
     temperature, seed
         Sampling settings.
+    max_tokens : int or None
+        Cap on completion tokens of each form reply.
     time_limit_s : float
         Exact planner time limit (s).
     approach : str
@@ -117,7 +124,7 @@ def plan_with_llm_exact(
     session = ModelSession(require_client(client, approach), temperature, seed)
     repair = require_count("repair", repair, 0)
     fallback = require_fallback(fallback)
-    read, repairs = read_intent_with_llm(session, instruction, scenario, repair)
+    read, repairs = read_intent_with_llm(session, instruction, scenario, repair, max_tokens)
     common = dict(approach=approach, read_by="llm", llm=session.client.spec,
                   calls=session.calls, prompt_tokens=session.prompt_tokens,
                   completion_tokens=session.completion_tokens, rounds=repairs + 1,

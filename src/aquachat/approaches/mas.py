@@ -72,11 +72,11 @@ AGENT_TOKENS = 256
 
 def agents_verdicts(session: ModelSession, scenario: Scenario, reply: PlanReply,
                     instruction: str, feedback: Mapping[str, str] | None = None,
-                    ) -> dict[str, AgentVerdict]:
+                    max_tokens: int | None = AGENT_TOKENS) -> dict[str, AgentVerdict]:
     """Ask each ROV agent about its own part of a proposal (one call per ROV with a part).
 
-    An ROV missing from the proposal, or an agent whose verdict cannot be read, counts as a
-    rejection whose reasons say so.
+    An ROV missing from the proposal, or an agent whose verdict cannot be read (a reply cut at
+    ``max_tokens`` completion tokens, say), counts as a rejection whose reasons say so.
     """
     assert reply.plan is not None
     out: dict[str, AgentVerdict] = {}
@@ -89,7 +89,7 @@ def agents_verdicts(session: ModelSession, scenario: Scenario, reply: PlanReply,
         messages = build_agent_prompt(scenario, rov_id, rov_proposal_text(part), instruction,
                                       (feedback or {}).get(rov_id, ""))
         completion = session.ask(messages, purpose=f"agent:{rov_id}", schema=verdict_schema(),
-                                 schema_name="agent_verdict", max_tokens=AGENT_TOKENS)
+                                 schema_name="agent_verdict", max_tokens=max_tokens)
         verdict, findings = read_agent_reply(completion.text,
                                              finish_reason=completion.finish_reason)
         out[rov_id] = verdict if verdict is not None else AgentVerdict(
@@ -121,6 +121,7 @@ def plan_with_mas(
     temperature: float = 0.0,
     seed: int | None = None,
     max_tokens: int | None = DEFAULT_PLAN_TOKENS,
+    agent_max_tokens: int | None = AGENT_TOKENS,
     time_limit_s: float = 10.0,
 ) -> PlanResult:
     """Negotiate a plan between a central planner agent and one agent per ROV.
@@ -137,6 +138,8 @@ def plan_with_mas(
         plan.
     agent_feedback : dict, optional
         ROV id -> execution feedback shown to that ROV's agent (used when replanning).
+    agent_max_tokens : int or None
+        Cap on completion tokens of each agent verdict (``max_tokens`` caps the planner's).
 
     Returns
     -------
@@ -162,7 +165,8 @@ def plan_with_mas(
         reply, report = judge_plan_reply(completion.text, scenario, check.intent,
                                          finish_reason=completion.finish_reason)
         if reply.ok:
-            verdicts = agents_verdicts(session, scenario, reply, instruction, agent_feedback)
+            verdicts = agents_verdicts(session, scenario, reply, instruction, agent_feedback,
+                                       agent_max_tokens)
             agreed = all(v.decision == "accept" for v in verdicts.values())
             objections = _verdicts_text(verdicts)
             notes.append(f"round {rounds}: " + ", ".join(

@@ -124,7 +124,9 @@ def read_json_reply(text: object, *, finish_reason: str | None = None,
     except RecursionError:
         return None, (_finding("the reply's JSON is nested too deeply"),)
     except json.JSONDecodeError as err:
-        wrapper = read_plan(stripped).wrapper
+        # A reply the server cut at max_tokens is named as cut, even when a complete inner
+        # object makes the rest look like text around JSON.
+        wrapper = None if finish_reason == "length" else read_plan(stripped).wrapper
         if wrapper in ("fence", "prose"):
             where = "a Markdown fence" if wrapper == "fence" else "text"
             return None, (_finding(
