@@ -21,10 +21,10 @@ OUT = Path(__file__).resolve().parents[2] / "src/aquachat/bench/data/transcripts
 #: approach -> (file name, options of the recording = what the replay command must pass).
 #: ``max_tokens`` keeps a recording short on two cores (a replay does not compare it).
 RECORDINGS = {
-    "clp": ("prompt-1_clp.jsonl", {"max_tokens": 300}),
+    "clp": ("prompt-1_clp.jsonl", {"max_tokens": 640}),
     "hap": ("prompt-1_hap.jsonl", {"max_rounds": 2, "operator": SimulatedOperator(),
-                                   "max_tokens": 300}),
-    "mas": ("prompt-1_mas.jsonl", {"max_rounds": 1, "max_tokens": 300}),
+                                   "max_tokens": 640}),
+    "mas": ("prompt-1_mas.jsonl", {"max_rounds": 1, "max_tokens": 640}),
     "llm+exact": ("prompt-1_llm-exact.jsonl", {}),
 }
 
