@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from aquachat.approaches.base import PlanResult
+    from aquachat.llm.client import LLMClient
     from aquachat.mission.config import MissionConfig, RunConfig
     from aquachat.mission.executor import MissionResult
     from aquachat.mission.faults import FaultSpec
@@ -399,6 +400,9 @@ class MissionRun:
         ``config.yaml`` holds).
     recorded_to : Path or None
         The folder the run was recorded into as it ran (``simulate(..., out=...)``).
+    replan_results : tuple of PlanResult
+        One per call of the language-model replanner (``replanner="mas"``), in order, valid or
+        not (calls, tokens, notes, ``exchanges``); empty for the exact replanner.
     """
 
     result: MissionResult
@@ -407,6 +411,13 @@ class MissionRun:
     run_config: RunConfig
     recorded_to: Path | None = None
     _tape: _Tape = field(default_factory=_Tape, repr=False)
+    replan_results: tuple[PlanResult, ...] = ()
+
+    @property
+    def replan_transcript(self) -> tuple[dict[str, Any], ...]:
+        """Every model call of the language-model replanner: one transcript row per call
+        (:mod:`aquachat.llm.transcript`), over all replannings in order."""
+        return tuple(row for r in self.replan_results for row in r.exchanges)
 
     @property
     def success(self) -> bool:
@@ -503,6 +514,10 @@ def simulate(
     intent: MissionIntent | None = None,
     instruction: str | None = None,
     approach: str | None = None,
+    replanner: str = "exact",
+    llm: str | None = None,
+    client: LLMClient | None = None,
+    transcript: str | os.PathLike[str] | None = None,
     progress: ProgressCallback | None = None,
     out: str | os.PathLike[str] | None = None,
 ) -> MissionRun:
@@ -523,6 +538,21 @@ def simulate(
         What the mission must do (default: the :class:`PlanResult`'s intent, else inspect all).
     approach : str, optional
         Recorded in ``config.yaml`` (default: the :class:`PlanResult`'s approach).
+    replanner : {"exact", "mas"}
+        Who replans at a trigger (a fault, a battery below plan, a blocked path): the exact
+        planner, or the MAS language-model replanner
+        (:class:`~aquachat.approaches.mas.LLMReplanner`: the ROV agents get the executor's
+        feedback). Either way the executor validates every replanned plan; one the model
+        cannot make valid ends the mission as a failed replan (``replan_failed`` event).
+        Recorded in ``config.yaml``.
+    llm : str, optional
+        Model spec of the ``"mas"`` replanner (``"openai:MODEL"``, ``"local:PATH"``,
+        ``"replay:FILE"``), made with :func:`aquachat.llm.make_client`.
+    client : LLMClient, optional
+        Or the client itself (then ``llm`` only names it in ``config.yaml``; default its
+        ``spec``).
+    transcript : path, optional
+        Append every model call of the replanner to this JSON Lines file (with ``llm``).
     progress : callable(sim_t, total_estimate), optional
         Called about once per simulated second.
     out : path, optional
@@ -541,7 +571,7 @@ def simulate(
         The validator rejects the plan.
     InputError
         Bad scenario, plan file, fault, seed, or ``out`` folder; a ``move_to`` point outside the
-        workspace or inside a cage.
+        workspace or inside a cage; an unknown ``replanner``, ``"mas"`` without a model.
     """
     from aquachat.approaches.base import PlanResult
     from aquachat.mission.config import MissionConfig, RunConfig
@@ -563,25 +593,69 @@ def simulate(
         approach = approach if approach is not None else plan.approach
     if instruction is None and mission_intent is not None and mission_intent.text:
         instruction = mission_intent.text
+    model = _replanner_client(replanner, llm, client, transcript)
     run_config = RunConfig(mission=config if config is not None else MissionConfig(), seed=seed,
                            faults=specs, instruction=instruction, approach=approach,
-                           intent=mission_intent)
-    return _fly(world, flown, run_config, progress, None if out is None else Path(out))
+                           intent=mission_intent, replanner=replanner,
+                           replanner_llm=None if model is None else (llm or model.spec))
+    return _fly(world, flown, run_config, progress, None if out is None else Path(out), model)
+
+
+def _replanner_client(replanner: str, llm: str | None, client: LLMClient | None,
+                      transcript: str | os.PathLike[str] | None) -> LLMClient | None:
+    """The model client of the ``"mas"`` replanner (None for ``"exact"``).
+
+    Raises
+    ------
+    InputError
+        ``replanner: ...`` for an unknown replanner or ``"mas"`` without a model, a model for
+        ``"exact"``; ``llm: ...`` for a spec :func:`aquachat.llm.make_client` refuses.
+    """
+    from aquachat.mission.config import REPLANNERS
+
+    if replanner not in REPLANNERS:
+        raise InputError(f"replanner: value {replanner!r} is not one of: "
+                         + ", ".join(REPLANNERS), param="replanner")
+    if replanner == "exact":
+        if llm is not None or client is not None or transcript is not None:
+            raise InputError("replanner: 'exact' uses no model; a model (llm, client, "
+                             "transcript) is for replanner 'mas'", param="replanner")
+        return None
+    if client is not None:
+        return client
+    if llm is None:
+        raise InputError("replanner: 'mas' needs a model: give llm (e.g. 'openai:MODEL' or "
+                         "'replay:TRANSCRIPT.jsonl')", param="replanner")
+    from aquachat.llm import make_client
+
+    try:
+        return make_client(llm, transcript=None if transcript is None else Path(transcript))
+    except ValueError as err:
+        raise InputError(f"llm: {err}", param="llm") from err
 
 
 def _fly(world: Scenario, flown: Plan, run_config: RunConfig,
-         progress: ProgressCallback | None, out: Path | None) -> MissionRun:
-    """Run the executor under a tape (and a live recorder into ``out``)."""
+         progress: ProgressCallback | None, out: Path | None,
+         model: LLMClient | None = None) -> MissionRun:
+    """Run the executor under a tape (and a live recorder into ``out``), replanning with the
+    MAS language-model replanner on ``model`` when the run config says ``"mas"``."""
     import numpy as np
 
     from aquachat.mission import MissionError, PlanRefused, mission_summary, run_mission
 
+    llm_replanner = None
+    if run_config.replanner == "mas":
+        from aquachat.approaches.mas import LLMReplanner
+
+        assert model is not None, "the 'mas' replanner needs a model client"
+        llm_replanner = LLMReplanner(model)
     live = None if out is None else _open_recorder(out, world, flown, run_config)
     tape = _Tape(live)
     try:
         result = run_mission(world, flown, intent=run_config.intent, faults=run_config.faults,
                              rng=np.random.default_rng(run_config.seed),
-                             config=run_config.mission, recorder=tape, progress=progress)
+                             config=run_config.mission, replanner=llm_replanner,
+                             recorder=tape, progress=progress)
     except PlanRefused as err:
         if live is not None:
             live.abort(err)
@@ -596,7 +670,9 @@ def _fly(world: Scenario, flown: Plan, run_config: RunConfig,
         raise
     if live is not None:
         live.close(mission_summary(result))
-    return MissionRun(result, world, flown, run_config, out, tape)
+    return MissionRun(result, world, flown, run_config, out, tape,
+                      replan_results=() if llm_replanner is None
+                      else tuple(llm_replanner.results))
 
 
 def rerun(
@@ -604,9 +680,16 @@ def rerun(
     out: str | os.PathLike[str] | None = None,
     *,
     progress: ProgressCallback | None = None,
+    llm: str | None = None,
+    client: LLMClient | None = None,
 ) -> MissionRun:
     """Run a recorded mission again from its folder's scenario.yaml, plan.json and config.yaml
     (same seed, faults, intent and settings: the same time series and summary).
+
+    A run whose ``config.yaml`` says ``replanner: mas`` replanned with a language model; the
+    same run needs the same replies, so it is rerun only with a model given here, normally the
+    run's transcript as ``llm="replay:TRANSCRIPT.jsonl"`` (``aquachat mission --transcript``);
+    a live model may answer differently.
 
     Parameters
     ----------
@@ -615,11 +698,16 @@ def rerun(
     out : path, optional
         Record the new run into this folder as it runs (then :meth:`MissionRun.save` it there
         for the figures).
+    llm : str, optional
+        Model spec of the ``"mas"`` replanner (required for such a run; refused otherwise).
+    client : LLMClient, optional
+        Or the client itself.
 
     Raises
     ------
     InputError
-        Not a run folder, no ``config.yaml`` (written before runs recorded one), a bad config.
+        Not a run folder, no ``config.yaml`` (written before runs recorded one), a bad config;
+        a ``mas`` run without a model, a model for an ``exact`` run.
     """
     from aquachat.mission.config import ConfigError, RunConfig
     from aquachat.mission.records import read_run
@@ -638,8 +726,17 @@ def rerun(
     except ConfigError as err:
         raise InputError(f"config: {err}", param="config") from err
     check_faults(run_config.faults, record.scenario)
+    if run_config.replanner == "mas" and llm is None and client is None:
+        raise InputError(f"replanner: the run replanned with the 'mas' language-model replanner "
+                         f"(model {run_config.replanner_llm!r}); rerunning it needs its replies "
+                         "again: give llm='replay:TRANSCRIPT.jsonl'", param="replanner")
+    model = _replanner_client(run_config.replanner, llm, client, None)
+    if model is not None:
+        from dataclasses import replace
+
+        run_config = replace(run_config, replanner_llm=llm or model.spec)
     return _fly(record.scenario, plan_obj, run_config, progress,
-                None if out is None else Path(out))
+                None if out is None else Path(out), model)
 
 
 

@@ -43,6 +43,7 @@ OPTION_FLAGS: dict[str, str] = {
     "seed": "--seed",
     "approach": "--approach",
     "llm": "--llm",
+    "replanner": "--replanner",
 }
 """API argument -> the CLI option that spells it, for messages that name the argument."""
 

@@ -1,6 +1,7 @@
 """The language-model side of the CLI: ``aquachat prompt`` and the options ``plan`` and
 ``mission`` share (``--approach``, ``--llm``, ``--transcript``, ``--fallback``, ``--repair``,
-``--rounds``, ``--operator``), and the line that says what an approach spent."""
+``--rounds``, ``--operator``), ``mission``'s ``--replanner``, and the line that says what an
+approach spent."""
 
 from __future__ import annotations
 
@@ -10,10 +11,12 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
+from aquachat import api
 from aquachat.cli.common import ScenarioOpt, api_errors, fail, out
 
 if TYPE_CHECKING:
     from aquachat.approaches.base import PlanResult
+    from aquachat.llm.client import LLMClient
 
 __all__ = [
     "ApproachOpt",
@@ -21,12 +24,14 @@ __all__ = [
     "LLMOpt",
     "OperatorOpt",
     "RepairOpt",
+    "ReplannerOpt",
     "RoundsOpt",
     "TranscriptOpt",
     "approach_options",
     "print_approach_summary",
     "prompt_cmd",
     "register",
+    "replanner_client",
 ]
 
 ApproachOpt = Annotated[str, typer.Option(
@@ -48,6 +53,11 @@ RepairOpt = Annotated[int, typer.Option(
     "up to N more rounds.")]
 RoundsOpt = Annotated[int | None, typer.Option(
     "--rounds", min=1, help="HAP/MAS round limit (default 5 / 4).")]
+ReplannerOpt = Annotated[str, typer.Option(
+    "--replanner", help="Who replans after a fault, a low battery or a blocked path: exact "
+    "(default, the exact planner) or mas (the MAS ROV agents get the executor's feedback; "
+    "needs --llm). Every replan is validated; one the model cannot make valid fails the "
+    "mission.")]
 OperatorOpt = Annotated[str, typer.Option(
     "--operator", help="HAP reviewer: 'terminal' (you, on stdin) or 'simulated' (answers with "
     "the validator's findings).")]
@@ -82,6 +92,29 @@ def approach_options(approach: str, llm: str | None, transcript: Path | None,
         options["operator"] = (SimulatedOperator() if operator == "simulated"
                                else TerminalOperator(stdout=sys.stderr))
     return options
+
+
+def replanner_client(replanner: str, llm: str | None, transcript: Path | None
+                     ) -> LLMClient | None:
+    """The model client of ``--replanner mas`` (None for ``exact``), from ``--llm`` and
+    ``--transcript``; the caller hands the same client to the planning approach, so one
+    transcript holds every call in order."""
+    from aquachat.mission.config import REPLANNERS
+
+    if replanner not in REPLANNERS:
+        raise fail(f"--replanner: value {replanner!r} is not one of: {', '.join(REPLANNERS)}")
+    if replanner == "exact":
+        return None
+    if llm is None:
+        raise fail("--replanner mas needs --llm (openai:MODEL, local[:PATH.gguf] or "
+                   "replay:TRANSCRIPT.jsonl)")
+    from aquachat.llm import make_client
+
+    with api_errors():
+        try:
+            return make_client(llm, transcript=transcript)
+        except ValueError as error:
+            raise api.InputError(f"llm: {error}", param="llm") from error
 
 
 def print_approach_summary(result: PlanResult) -> None:

@@ -28,10 +28,12 @@ from aquachat.cli.llm import (
     LLMOpt,
     OperatorOpt,
     RepairOpt,
+    ReplannerOpt,
     RoundsOpt,
     TranscriptOpt,
     approach_options,
     print_approach_summary,
+    replanner_client,
 )
 
 if TYPE_CHECKING:
@@ -215,13 +217,24 @@ def mission_cmd(
     repair: RepairOpt = 0,
     rounds: RoundsOpt = None,
     operator: OperatorOpt = "terminal",
+    replanner: ReplannerOpt = "exact",
 ) -> None:
     """Instruction to inspected nets: interpret, plan (exact, offline; or --approach with
     --llm), validate, simulate, write the run folder, figures and report. Only a valid plan
-    flies; a model approach without one exits 1."""
+    flies; a model approach without one exits 1. --replanner mas replans with the MAS agents
+    on the --llm model (the same client plans and replans: one --transcript, in order)."""
+    from aquachat.approaches import MODEL_APPROACHES
     from aquachat.planning.interpret import describe_intent
 
-    options = approach_options(approach, llm, transcript, fallback, repair, rounds, operator)
+    model = replanner_client(replanner, llm, transcript)
+    uses_model = approach in (*MODEL_APPROACHES, "auto")
+    options = approach_options(approach, llm if model is None or uses_model else None,
+                               transcript if model is None or uses_model else None,
+                               fallback, repair, rounds, operator)
+    if model is not None and uses_model:
+        options.pop("llm", None)
+        options.pop("transcript", None)
+        options["client"] = model
     with api_errors():
         world = api.load_scenario(scenario)
         settings = _run_settings(world, config_file, quick, seed, fault)
@@ -241,8 +254,9 @@ def mission_cmd(
 
     def run(progress: Callable[[float, float], None], run_dir: Path) -> MissionRun:
         return api.simulate(planned, world, faults=settings.faults, config=settings.mission,
-                            seed=settings.seed, instruction=instruction, progress=progress,
-                            out=run_dir)
+                            seed=settings.seed, instruction=instruction, replanner=replanner,
+                            llm=llm if model is not None else None, client=model,
+                            progress=progress, out=run_dir)
 
     flown = _execute(run, out_dir or default_run_dir(world.id), figures)
     raise typer.Exit(0 if flown.success else 1)
@@ -252,13 +266,17 @@ def rerun_cmd(
     run_dir: Annotated[Path, typer.Argument(help="A run folder (with config.yaml).")],
     out_dir: Annotated[Path, typer.Option("--out", "-o", help="New run folder.")],
     figures: FiguresOpt = True,
+    llm: Annotated[str | None, typer.Option(
+        "--llm", help="For a run whose config.yaml says 'replanner: mas': the model of its "
+        "replanner, normally replay:TRANSCRIPT.jsonl (the run's --transcript).")] = None,
 ) -> None:
     """Run a recorded mission again from its scenario.yaml, plan.json and config.yaml (same
-    seed, faults, intent and settings) and say whether summary.json came out the same."""
+    seed, faults, intent and settings) and say whether summary.json came out the same. A run
+    replanned by the MAS model needs its replies again: --llm replay:TRANSCRIPT.jsonl."""
     import json
 
     def run(progress: Callable[[float, float], None], new_dir: Path) -> MissionRun:
-        return api.rerun(run_dir, new_dir, progress=progress)
+        return api.rerun(run_dir, new_dir, progress=progress, llm=llm)
 
     flown = _execute(run, out_dir, figures)
     notes: list[str] = []

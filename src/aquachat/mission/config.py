@@ -19,6 +19,7 @@ from aquachat.vehicle.sim import CurrentModel
 
 __all__ = [
     "PATH_MARGIN_M",
+    "REPLANNERS",
     "RUN_CONFIG_KEYS",
     "ConfigError",
     "MissionConfig",
@@ -303,9 +304,14 @@ def _from_mapping(
 
 # ---------------------------------------------------------------------------- run configuration
 RUN_CONFIG_KEYS: tuple[str, ...] = (
-    "aquachat_version", "seed", "faults", "instruction", "approach", "intent", "mission",
+    "aquachat_version", "seed", "faults", "instruction", "approach", "replanner", "replanner_llm",
+    "intent", "mission",
 )
 """Top-level keys of a run's ``config.yaml`` (:meth:`RunConfig.to_dict`)."""
+
+REPLANNERS: tuple[str, ...] = ("exact", "mas")
+"""Values of :attr:`RunConfig.replanner`: the exact planner, or the MAS language-model
+replanner."""
 
 
 @dataclass(frozen=True)
@@ -325,6 +331,12 @@ class RunConfig:
         The operator's instruction, when the plan was made from one.
     approach : str or None
         The planning approach that made the plan (``"exact"``, ...), None for a given plan.
+    replanner : {"exact", "mas"}
+        Who replans at a trigger: the exact planner (default) or the MAS language-model
+        replanner (:class:`aquachat.approaches.mas.LLMReplanner`).
+    replanner_llm : str or None
+        The model spec of the ``"mas"`` replanner (``"openai:MODEL"``, ``"replay:FILE"``); None
+        for ``"exact"``. A rerun needs the model's replies again: a ``replay:`` transcript.
     intent : MissionIntent or None
         What the mission had to do (None: inspect every cage).
     aquachat_version : str or None
@@ -339,6 +351,13 @@ class RunConfig:
     approach: str | None = None
     intent: Any = None
     aquachat_version: str | None = None
+    replanner: str = "exact"
+    replanner_llm: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.replanner not in REPLANNERS:
+            raise ConfigError(f"config.replanner = {self.replanner!r}: must be one of "
+                              + ", ".join(map(repr, REPLANNERS)))
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data for ``config.yaml``: the keys :data:`RUN_CONFIG_KEYS`, every
@@ -351,6 +370,8 @@ class RunConfig:
             "faults": [_plain(f) for f in self.faults],
             "instruction": self.instruction,
             "approach": self.approach,
+            "replanner": self.replanner,
+            "replanner_llm": self.replanner_llm,
             "intent": None if self.intent is None else self.intent.model_dump(mode="json"),
             "mission": self.mission.to_dict(resolve_defaults=True),
         }
@@ -379,14 +400,16 @@ class RunConfig:
         seed = data.get("seed", 0)
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
             raise ConfigError(f"config.seed = {seed!r}: must be an integer >= 0")
-        for key in ("instruction", "approach", "aquachat_version"):
+        for key in ("instruction", "approach", "aquachat_version", "replanner_llm"):
             v = data.get(key)
             if v is not None and not isinstance(v, str):
                 raise ConfigError(f"config.{key} = {v!r}: must be a string or null")
         return cls(mission=mission, seed=seed, faults=_faults_from(data.get("faults") or ()),
                    instruction=data.get("instruction"), approach=data.get("approach"),
                    intent=_intent_from(data.get("intent")),
-                   aquachat_version=data.get("aquachat_version"))
+                   aquachat_version=data.get("aquachat_version"),
+                   replanner=data.get("replanner", "exact"),
+                   replanner_llm=data.get("replanner_llm"))
 
 
 def _faults_from(items: Any) -> tuple[Any, ...]:
