@@ -5,8 +5,10 @@ under ``TYPE_CHECKING``.
 The layers, lowest first (docs/ARCHITECTURE.md, "Layers"); a module may import its own layer
 and the layers below, never one above:
 
-    vehicle < world < guidance < planning < llm < mission < approaches < viz < bench
-            < api < cli < web
+    _lazy < vehicle < world < guidance < planning < llm < mission < approaches < viz < bench
+          < api < cli < web
+
+``_lazy`` is the one helper below everything: the packages' lazy re-exports (PEP 562).
 
 ``vehicle`` and ``world`` import no other aquachat package (the plant keeps its own trajectory
 protocol; the world schema its own copy of the thruster matrix), ``vehicle`` is written first
@@ -30,8 +32,8 @@ import aquachat
 SRC = Path(aquachat.__file__).parent
 
 LAYERS: tuple[str, ...] = (
-    "vehicle", "world", "guidance", "planning", "llm", "mission", "approaches", "viz", "bench",
-    "api", "cli", "web",
+    "_lazy", "vehicle", "world", "guidance", "planning", "llm", "mission", "approaches", "viz",
+    "bench", "api", "cli", "web",
 )
 RANK = {name: k for k, name in enumerate(LAYERS)}
 UI_LIBRARIES = ("typer", "rich")

@@ -14,8 +14,7 @@ load the planner, the simulator or the figures.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from aquachat._lazy import lazy_exports
 
 __version__ = "0.1.0"
 
@@ -66,15 +65,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    try:
-        module = _EXPORTS[name]
-    except KeyError:
-        raise AttributeError(f"module 'aquachat' has no attribute {name!r}") from None
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value  # cache: later look-ups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_EXPORTS])
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())

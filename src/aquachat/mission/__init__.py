@@ -22,14 +22,13 @@
   summary) written incrementally and readable after a crash; see ``docs/RUN_RECORDS.md``.
 
 Names are re-exported lazily (PEP 562), so ``import aquachat.mission`` (and the CLI, which
-imports :mod:`aquachat.mission.cli`) does not pay for numba, pyarrow and the simulator until a
+imports it) does not pay for numba, pyarrow and the simulator until a
 name is used.
 """
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from aquachat._lazy import lazy_exports
 
 #: Public name -> the module that defines it.
 _EXPORTS: dict[str, str] = {
@@ -137,15 +136,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    try:
-        module = _EXPORTS[name]
-    except KeyError:
-        raise AttributeError(f"module 'aquachat.mission' has no attribute {name!r}") from None
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value  # cache: later look-ups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_EXPORTS])
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())

@@ -22,6 +22,8 @@ import sys
 import types
 from typing import Any
 
+from aquachat._lazy import lazy_exports
+
 #: Public name -> the module that defines it.
 _EXPORTS: dict[str, str] = {
     "CascadedPID": "aquachat.vehicle.control",
@@ -96,15 +98,4 @@ class _VehiclePackage(types.ModuleType):
 sys.modules[__name__].__class__ = _VehiclePackage
 
 
-def __getattr__(name: str) -> Any:
-    try:
-        module = _EXPORTS[name]
-    except KeyError:
-        raise AttributeError(f"module 'aquachat.vehicle' has no attribute {name!r}") from None
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value  # cache: later look-ups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_EXPORTS])
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())
