@@ -10,6 +10,13 @@ cd "$(dirname "$0")/.."
 PY="${PYTHON:-python3}"
 LLAMA_CPP_VERSION="0.3.36"
 WHEEL_CACHE="${AQUACHAT_WHEEL_CACHE:-$HOME/.cache/aquachat/wheels}"
+# The web console's browser tests drive Debian's chromium through Playwright (`playwright install`
+# cannot download a browser here). Installed with apt-get when missing.
+if ! command -v chromium >/dev/null 2>&1; then
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get install -y -q chromium >/dev/null 2>&1 \
+    || { $SUDO apt-get update -q && $SUDO apt-get install -y -q chromium; }
+fi
 [ -x .venv/bin/python ] || "$PY" -m venv .venv
 .venv/bin/python -m pip install --quiet --upgrade pip
 
