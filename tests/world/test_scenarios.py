@@ -205,16 +205,19 @@ def test_rule_settings_derived_values():
     faulty=st.sets(st.integers(1, 6), max_size=6),
 )
 def test_generated_scenarios_round_trip(cages, battery, faulty):
+    # cage k is shifted 3 km east per k, the station and the ROV sit 3 km west: the world is sound
+    # (cages apart, station and start clear of the nets) whatever the generated offsets
     s = Scenario(
         id="gen",
         cages=[
-            {"id": f"cage_{i + 1}", "x": x, "y": y, "diameter": d, "net_bottom": b}
+            {"id": f"cage_{i + 1}", "x": x + 3e3 * i, "y": y, "diameter": d, "net_bottom": b}
             for i, (x, y, d, b) in enumerate(cages)
         ],
-        docking_stations=[{"id": "docking_station_1", "x": 0, "y": 0}],
-        rovs=[{"id": "ROV1", "position": (1, 2, -3), "battery": battery,
+        docking_stations=[{"id": "docking_station_1", "x": -3e3, "y": 0}],
+        rovs=[{"id": "ROV1", "position": (-3e3 + 1, 2, -3), "battery": battery,
                "faulty_thrusters": sorted(faulty)}],
         rules={"standoff": max(d for _, _, d, _ in cages) / 2 + 0.5},
+        workspace={"seabed_z": -60.0},
     )
     for fmt in ("yaml", "json"):
         import yaml

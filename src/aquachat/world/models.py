@@ -16,14 +16,32 @@ from functools import cached_property
 from typing import Annotated
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import InitErrorDetails, PydanticCustomError
+
+from aquachat.world.checks import (
+    GeometryLimits,
+    GeometryProblem,
+    WorldGeometry,
+    world_geometry_problems,
+)
 
 __all__ = [
     "BLUEROV2_K_ROWS",
     "CAGE_ID_PATTERN",
+    "CAGE_SPACING_MARGIN_M",
     "DEFAULT_NET_DIAMETER_M",
     "DEFAULT_STANDOFF_M",
     "MIN_STANDOFF_CLEARANCE_M",
+    "NET_CLEARANCE_M",
     "ROV_ID_PATTERN",
     "STATION_ID_PATTERN",
     "Cage",
@@ -72,7 +90,56 @@ DEFAULT_NET_DIAMETER_M: float = 5.0
 #: executor's margin may equal this clearance.
 MIN_STANDOFF_CLEARANCE_M: float = 0.35
 
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+#: Gap (m) the outer inspection circles (``standoff + standoff_tolerance`` from the centre) of two
+#: cages must leave between them: two vehicles inspecting neighbouring cages at once each keep
+#: :data:`MIN_STANDOFF_CLEARANCE_M` (body radius + tracking allowance of the executor's paths) to
+#: themselves. The standoff circle holds the whole net (every valid scenario's standoff clears its
+#: nets, see ``Scenario``), so with the paper's numbers cage centres must be at least
+#: ``2 × (3.0 + 0.1) + 0.7 = 6.9`` m apart (``aquachat.world.checks``).
+CAGE_SPACING_MARGIN_M: float = 2.0 * MIN_STANDOFF_CLEARANCE_M
+
+#: How far (m) docking stations and ROV starts must stay from every net, radially and above or
+#: below it (the net's *inflated volume*): the clearance the world guarantees its inspection points,
+#: so that every path margin up to it (``tests/world/test_constants.py``) leaves them free.
+NET_CLEARANCE_M: float = MIN_STANDOFF_CLEARANCE_M
+
+
+def _refuse_coercion(value: object) -> object:
+    """Refuse what pydantic's lax mode would turn into a number: booleans and strings.
+
+    ``battery: true`` (or YAML's ``yes``/``on``) would otherwise read as 1 and ``"40"`` as 40.
+    Integers stay welcome where a float is expected.
+    """
+    if isinstance(value, bool):
+        raise PydanticCustomError(
+            "number_type",
+            "must be a number, not a boolean (YAML reads yes/no/on/off/true/false as booleans)",
+        )
+    if isinstance(value, str | bytes | bytearray):
+        raise PydanticCustomError(
+            "number_type", "must be a number, not a string; write it without quotes"
+        )
+    return value
+
+
+_NoCoercion = BeforeValidator(_refuse_coercion)
+
+#: A finite float (m, %, ...) given as a number: no NaN or infinity, no bool, no string.
+Finite = Annotated[float, _NoCoercion, Field(allow_inf_nan=False)]
+#: An integer given as a number: no bool, no string.
+Integer = Annotated[int, _NoCoercion]
+#: A thruster health factor d_i in [0, 1].
+Health = Annotated[float, _NoCoercion, Field(ge=0.0, le=1.0)]
+
+
+def _geometry_error(problem: GeometryProblem) -> InitErrorDetails:
+    """A geometry problem as one pydantic line error (field path, value, rule)."""
+    value = problem.value[0] if len(problem.value) == 1 else list(problem.value)
+    return InitErrorDetails(
+        type=PydanticCustomError("world_geometry", "{rule}", {"rule": problem.message}),
+        loc=problem.loc,
+        input=value,
+    )
 
 
 class _Frozen(BaseModel):
@@ -166,15 +233,8 @@ class ROV(_Frozen):
     id: str = Field(pattern=ROV_ID_PATTERN)
     position: tuple[Finite, Finite, Finite]
     battery: Finite = Field(ge=0.0, le=100.0)
-    faulty_thrusters: tuple[Annotated[int, Field(ge=1, le=6)], ...] = ()
-    health: tuple[
-        Annotated[float, Field(ge=0.0, le=1.0)],
-        Annotated[float, Field(ge=0.0, le=1.0)],
-        Annotated[float, Field(ge=0.0, le=1.0)],
-        Annotated[float, Field(ge=0.0, le=1.0)],
-        Annotated[float, Field(ge=0.0, le=1.0)],
-        Annotated[float, Field(ge=0.0, le=1.0)],
-    ] | None = None
+    faulty_thrusters: tuple[Annotated[Integer, Field(ge=1, le=6)], ...] = ()
+    health: tuple[Health, Health, Health, Health, Health, Health] | None = None
     thruster_matrix: tuple[
         tuple[Finite, Finite, Finite, Finite, Finite, Finite],
         tuple[Finite, Finite, Finite, Finite, Finite, Finite],
@@ -303,7 +363,7 @@ class Scenario(_Frozen):
     """
 
     id: str = Field(pattern=r"^[a-z0-9][a-z0-9._-]*$", max_length=80)
-    version: int = Field(default=1, ge=1)
+    version: Integer = Field(default=1, ge=1)
     title: str = ""
     description: str = ""
     cages: tuple[Cage, ...] = Field(min_length=1)
@@ -342,6 +402,48 @@ class Scenario(_Frozen):
                 f"rules.recharge_level ({self.rules.recharge_level})"
             )
         return self
+
+    @model_validator(mode="after")
+    def _check_geometry(self) -> Scenario:
+        """Cages apart, stations and ROV starts clear of every net and above the seabed
+        (:mod:`aquachat.world.checks`); one error per problem, naming ids and distances."""
+        problems = world_geometry_problems(self.geometry(), self.geometry_limits())
+        if problems:
+            raise ValidationError.from_exception_data(
+                type(self).__name__, [_geometry_error(p) for p in problems]
+            )
+        return self
+
+    # ------------------------------------------------------------------ geometry
+    def geometry_limits(self) -> GeometryLimits:
+        """The spacing and clearance limits (m) this world's geometry is checked against."""
+        return GeometryLimits(
+            standoff_m=self.rules.standoff,
+            standoff_tolerance_m=self.rules.standoff_tolerance,
+            spacing_margin_m=CAGE_SPACING_MARGIN_M,
+            net_clearance_m=NET_CLEARANCE_M,
+        )
+
+    def geometry(self) -> WorldGeometry:
+        """Positions of cages, stations and ROV starts as arrays (m), for the geometry checks."""
+        n = len(self.cages)
+        cage_cols = np.array(
+            [(c.x, c.y, c.radius, c.net_top, c.net_bottom) for c in self.cages], dtype=float
+        ).reshape(n, 5)
+        return WorldGeometry(
+            cage_ids=tuple(c.id for c in self.cages),
+            cage_xy=cage_cols[:, :2],
+            cage_radius=cage_cols[:, 2],
+            cage_top=cage_cols[:, 3],
+            cage_bottom=cage_cols[:, 4],
+            station_ids=tuple(s.id for s in self.docking_stations),
+            station_xyz=np.array(
+                [s.position for s in self.docking_stations], dtype=float
+            ).reshape(-1, 3),
+            rov_ids=tuple(r.id for r in self.rovs),
+            rov_xyz=np.array([r.position for r in self.rovs], dtype=float).reshape(-1, 3),
+            seabed_z=self.workspace.seabed_z,
+        )
 
     # ------------------------------------------------------------------ look-ups
     @cached_property
