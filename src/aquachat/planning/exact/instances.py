@@ -2,7 +2,8 @@
 
 :func:`random_instance` builds a seeded world of ``n_cages`` cages on a jittered square grid
 (spacing ``spacing`` m, so nets never overlap), ``n_stations`` docking stations just outside
-two opposite edges of the farm, and ``n_rovs`` healthy ROVs at random depths and battery levels.
+two opposite edges of the farm, and ``n_rovs`` healthy ROVs at random depths and battery levels,
+each starting outside every net's inflated volume.
 All randomness comes from the ``numpy.random.Generator`` passed in.
 """
 
@@ -12,9 +13,22 @@ import math
 
 import numpy as np
 
-from aquachat.world.models import Scenario
+from aquachat.world.models import DEFAULT_NET_DIAMETER_M, NET_CLEARANCE_M, Scenario
 
 __all__ = ["random_instance"]
+
+
+def _start_outside_nets(rng: np.random.Generator, centres: np.ndarray,
+                        ext: float) -> tuple[float, float]:
+    """A uniform point of ``[0, ext]^2`` (m) outside every default net inflated by
+    :data:`~aquachat.world.models.NET_CLEARANCE_M` (rejection sampling: a point drawn outside
+    is the one the generator drew before the world checked its ROV starts)."""
+    keep_out = DEFAULT_NET_DIAMETER_M / 2.0 + NET_CLEARANCE_M
+    for _ in range(10_000):
+        x, y = float(rng.uniform(0.0, ext)), float(rng.uniform(0.0, ext))
+        if np.min(np.hypot(centres[:, 0] - x, centres[:, 1] - y)) >= keep_out:
+            return x, y
+    raise RuntimeError("no ROV start outside the nets after 10,000 draws")
 
 
 def random_instance(
@@ -64,17 +78,17 @@ def random_instance(
         for i, c in enumerate(cells)
     ]
     ext = spacing * side
+    south = max(jitter - 2.0, 0.0)  # south stations >= 4 m from the (jittered) first row
     stations = [
         {"id": f"docking_station_{i + 1}", "x": float(rng.uniform(0.0, ext)),
-         "y": float(-rng.uniform(6.0, 10.0) if i % 2 else ext + rng.uniform(0.0, 4.0))}
+         "y": float(-rng.uniform(6.0, 10.0) - south if i % 2 else ext + rng.uniform(0.0, 4.0))}
         for i in range(n_stations)
     ]
-    rovs = [
-        {"id": f"ROV{i + 1}",
-         "position": [float(rng.uniform(0.0, ext)), float(rng.uniform(0.0, ext)),
-                      float(-rng.uniform(0.0, 3.0))],
-         "battery": float(rng.uniform(lo, hi))}
-        for i in range(n_rovs)
-    ]
+    centres = np.array([(c["x"], c["y"]) for c in cages], dtype=float)
+    rovs = []
+    for i in range(n_rovs):
+        x, y = _start_outside_nets(rng, centres, ext)
+        rovs.append({"id": f"ROV{i + 1}", "position": [x, y, float(-rng.uniform(0.0, 3.0))],
+                     "battery": float(rng.uniform(lo, hi))})
     return Scenario.model_validate(
         {"id": instance_id, "cages": cages, "docking_stations": stations, "rovs": rovs})
