@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from aquachat.vehicle.kernels import pid_kernel
+from aquachat.vehicle.kernels import NO_WATER, pid_kernel
 from aquachat.vehicle.params import BlueROV2Params
 
 __all__ = ["PIDGains", "CascadedPID", "pid_step", "N_INTEGRATORS"]
@@ -119,6 +119,7 @@ def pid_step(
     params: BlueROV2Params,
     dt: float,
     saturated: NDArray[np.bool_],
+    water_velocity: NDArray[np.float64] | None = None,
 ) -> NDArray[np.float64]:
     """One control step (pure apart from updating ``integrators`` in place).
 
@@ -137,6 +138,8 @@ def pid_step(
         Control period, s.
     saturated : ndarray of bool (4,)
         Axes (x, y, z, yaw) the previous allocation could not deliver (freezes their integrators).
+    water_velocity : ndarray (3,), optional
+        Estimated current, NED, m/s, for the feed-forward (default still water).
 
     Returns
     -------
@@ -144,7 +147,10 @@ def pid_step(
         Demanded generalised force [X, Y, Z, 0, 0, N] in the body frame, N and N m.
     """
     tau = np.empty(6)
-    pid_kernel(eta, nu, ref_ned, integrators, gains_packed, params.packed, dt, saturated, tau)
+    vc = NO_WATER if water_velocity is None else np.asarray(water_velocity, dtype=np.float64)
+    pid_kernel(
+        eta, nu, ref_ned, integrators, gains_packed, params.packed, vc, dt, saturated, tau
+    )
     return tau
 
 

@@ -8,6 +8,16 @@ Equations (Fossen 2011, Handbook of Marine Craft Hydrodynamics and Motion Contro
 with ``eta = [x, y, z, phi, theta, psi]`` in NED, ``nu = [u, v, w, p, q, r]`` in the body frame,
 ``M = M_RB + M_A`` (see :class:`~aquachat.vehicle.params.BlueROV2Params`).
 
+Water as water (Fossen 2011, ch. 10.3, eq. 10.1): in a current ``V_c`` (NED, m/s; irrotational,
+held constant over a step) the hydrodynamic terms see the relative velocity
+``nu_r = nu - [R^T V_c, 0]``::
+
+    M_RB nu_dot + C_RB(nu) nu + M_A nu_r_dot + C_A(nu_r) nu_r + D(nu_r) nu_r + g(eta) = tau
+
+so a neutrally buoyant vehicle without thrust drifts with the water, and the drag the thrusters
+fight is that of the relative velocity. :class:`aquachat.vehicle.current.WaterCurrent` gives
+``V_c`` with a depth profile and gusts.
+
 Notes on the paper's appendix
 -----------------------------
 * ``J``: the paper's printed ``R^n_b`` is a typo; the standard ZYX-Euler rotation
@@ -21,7 +31,8 @@ Notes on the paper's appendix
   neutral buoyancy its last entry is 0 (the paper's printed ``z_g W cos(theta) sin(phi)`` there is a
   typo).
 
-The compiled kernel :func:`aquachat.vehicle.kernels.dyn_row` is the single implementation;
+The compiled kernel :func:`aquachat.vehicle.kernels.dyn_row_water` is the single implementation
+(:func:`~aquachat.vehicle.kernels.dyn_row` is it in still water);
 :func:`dynamics` vectorises it over any leading batch axes and :func:`rk4_step` integrates the
 plant (rigid body + first-order thruster lag) with :func:`aquachat.vehicle.kernels.rk4_batch`.
 ``rotation_entries`` and the ``STATUS_*`` codes are re-exported from there.
@@ -62,7 +73,11 @@ def _as_rows(a: ArrayLike, name: str) -> NDArray[np.float64]:
 
 
 def dynamics(
-    eta: ArrayLike, nu: ArrayLike, tau: ArrayLike, params: BlueROV2Params
+    eta: ArrayLike,
+    nu: ArrayLike,
+    tau: ArrayLike,
+    params: BlueROV2Params,
+    water_velocity: ArrayLike | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The 6-DOF equations of motion, vectorised over leading axes.
 
@@ -77,6 +92,9 @@ def dynamics(
         (thrust plus disturbance).
     params : BlueROV2Params
         Vehicle parameters.
+    water_velocity : array_like, shape (..., 3) or (3,), optional
+        Current (water velocity) in NED at the vehicle, m/s; default still water. ``nu`` is the
+        velocity over ground; damping and added-mass Coriolis act on ``nu - nu_c``.
 
     Returns
     -------
@@ -88,9 +106,16 @@ def dynamics(
     t = _as_rows(tau, "tau")
     if not (e.shape == n.shape == t.shape):
         raise ValueError(f"eta, nu, tau batch shapes differ: {e.shape}, {n.shape}, {t.shape}")
+    if water_velocity is None:
+        vc = np.zeros((e.shape[0], 3))
+    else:
+        w = np.asarray(water_velocity, dtype=np.float64)
+        if w.shape[-1:] != (3,):
+            raise ValueError(f"water_velocity must have last axis 3, got shape {w.shape}")
+        vc = np.ascontiguousarray(np.broadcast_to(w.reshape(-1, 3), (e.shape[0], 3)))
     ed = np.empty_like(e)
     nd = np.empty_like(n)
-    dyn_batch(e, n, t, params.packed, ed, nd)
+    dyn_batch(e, n, t, params.packed, vc, ed, nd)
     shape = np.broadcast_shapes(np.shape(eta))
     return ed.reshape(shape), nd.reshape(shape)
 
@@ -111,6 +136,7 @@ def rk4_step(
     lo: NDArray[np.float64] | None = None,
     hi: NDArray[np.float64] | None = None,
     status: NDArray[np.int64] | None = None,
+    water_velocity: NDArray[np.float64] | None = None,
 ) -> NDArray[np.int64]:
     """Advance a batch of plants (rigid body + thruster lag) by ``dt`` with classic RK4, in place.
 
@@ -141,6 +167,9 @@ def rk4_step(
         Thrust bounds, N (default unbounded); the command and the thrust state are kept inside.
     status : ndarray of int64, shape (n,), optional
         Output buffer for the status codes.
+    water_velocity : ndarray, shape (n, 3), optional
+        Current (water velocity) in NED at each vehicle, m/s, held over the step; default still
+        water.
 
     Returns
     -------
@@ -154,12 +183,14 @@ def rk4_step(
         lo = np.full((n, 6), -np.inf)
     if hi is None:
         hi = np.full((n, 6), np.inf)
+    vc = np.zeros((n, 3)) if water_velocity is None else np.ascontiguousarray(water_velocity)
     rk4_batch(
         eta,
         nu,
         thrust,
         thrust_cmd,
         tau_d,
+        vc,
         kmat,
         time_constant,
         params.packed,

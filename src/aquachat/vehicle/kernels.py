@@ -5,8 +5,9 @@ numba cache file: a kernel that calls another is re-compiled when either changes
 is keyed by the source file of the function it compiles).
 
 * :func:`rotation_entries` -- ZYX-Euler rotation as nine scalars (inlined into its callers).
-* :func:`dyn_row` -- the one dynamics function (Fossen 6-DOF, :mod:`aquachat.vehicle.dynamics`
-  explains the model); :func:`dyn_batch` maps it over rows.
+* :func:`dyn_row_water` -- the one dynamics function (Fossen 6-DOF in the relative-velocity
+  form, :mod:`aquachat.vehicle.dynamics` explains the model); :func:`dyn_row` is it in still
+  water, :func:`dyn_batch` maps it over rows.
 * :func:`rk4_batch` -- the plant integrator (rigid body + first-order thruster lag) with the
   divergence check (:data:`STATUS_OK`, :data:`STATUS_NONFINITE`, :data:`STATUS_RUNAWAY`).
 * :func:`pid_kernel` -- the cascaded PID step (:mod:`aquachat.vehicle.control`).
@@ -29,8 +30,10 @@ __all__ = [
     "STATUS_NONFINITE",
     "STATUS_OK",
     "STATUS_RUNAWAY",
+    "NO_WATER",
     "dyn_batch",
     "dyn_row",
+    "dyn_row_water",
     "pid_kernel",
     "rk4_batch",
     "rotation_entries",
@@ -42,6 +45,11 @@ STATUS_NONFINITE = 1
 """Status code of :func:`rk4_batch`: a pose or velocity entry is not finite."""
 STATUS_RUNAWAY = 2
 """Status code of :func:`rk4_batch`: speed, rate or pitch beyond the runaway limits."""
+
+NO_WATER = np.zeros(3)
+"""Still water: the NED current velocity (m/s) :func:`dyn_row` passes to :func:`dyn_row_water`
+(a read-only global, a compile-time constant of the kernels)."""
+NO_WATER.setflags(write=False)
 
 
 @njit(cache=True, inline="always")
@@ -68,9 +76,52 @@ def rotation_entries(phi, theta, psi):  # pragma: no cover - compiled
             -st, ct * sf, ct * cf)
 
 
+@njit(cache=True, inline="always")
+def _added_mass_coriolis(pv, u, v, w, p, q, r):  # pragma: no cover - compiled
+    """``C_A(x) x`` for ``x = [u, v, w, p, q, r]`` with ``M_A`` at ``pv[92:128]`` (row-major),
+    Fossen's skew-symmetric parametrisation (Thm 3.2); N and N m as a 6-tuple."""
+    a0 = pv[92] * u + pv[93] * v + pv[94] * w + pv[95] * p + pv[96] * q + pv[97] * r
+    a1 = pv[98] * u + pv[99] * v + pv[100] * w + pv[101] * p + pv[102] * q + pv[103] * r
+    a2 = pv[104] * u + pv[105] * v + pv[106] * w + pv[107] * p + pv[108] * q + pv[109] * r
+    b0 = pv[110] * u + pv[111] * v + pv[112] * w + pv[113] * p + pv[114] * q + pv[115] * r
+    b1 = pv[116] * u + pv[117] * v + pv[118] * w + pv[119] * p + pv[120] * q + pv[121] * r
+    b2 = pv[122] * u + pv[123] * v + pv[124] * w + pv[125] * p + pv[126] * q + pv[127] * r
+    return (
+        q * a2 - r * a1,
+        r * a0 - p * a2,
+        p * a1 - q * a0,
+        v * a2 - w * a1 + q * b2 - r * b1,
+        w * a0 - u * a2 + r * b0 - p * b2,
+        u * a1 - v * a0 + p * b1 - q * b0,
+    )
+
+
 @njit(cache=True)
 def dyn_row(eta, nu, tau, pv, eta_dot, nu_dot):  # pragma: no cover - compiled
-    """The one dynamics function: ``eta_dot = J(eta) nu``, ``M nu_dot = tau - C nu - D nu - g``.
+    """:func:`dyn_row_water` in still water (no current).
+
+    Parameters
+    ----------
+    eta, nu, tau, pv, eta_dot, nu_dot
+        As in :func:`dyn_row_water` (pose m/rad, velocity m/s and rad/s, force N and N m; the
+        outputs written into the caller's buffers), without the water velocity.
+    """
+    dyn_row_water(eta, nu, tau, pv, NO_WATER, eta_dot, nu_dot)
+
+
+@njit(cache=True)
+def dyn_row_water(eta, nu, tau, pv, vc, eta_dot, nu_dot):  # pragma: no cover - compiled
+    """The one dynamics function, Fossen's relative-velocity form (Handbook 2011, eq. 10.1)::
+
+        eta_dot = J(eta) nu
+        M_RB nu_dot + C_RB(nu) nu + M_A nu_r_dot + C_A(nu_r) nu_r + D(nu_r) nu_r + g(eta) = tau
+
+    with ``nu_r = nu - nu_c``, ``nu_c = [R^T V_c, 0, 0, 0]`` the body-frame velocity of an
+    irrotational current ``V_c`` (NED, held constant over the call: the fluid-acceleration force
+    of a time-varying current is neglected), and ``nu_c_dot = [-omega x v_c, 0]`` (the body
+    frame turning in a constant current). ``nu`` is the velocity over ground (what a DVL in bottom
+    lock measures). In still water (``V_c = 0``) the arithmetic is exactly that of
+    ``M nu_dot = tau - C(nu) nu - D(nu) nu - g`` with ``C`` from the total mass matrix.
 
     One vehicle, no allocation: the outputs are written into the caller's buffers.
 
@@ -82,9 +133,11 @@ def dyn_row(eta, nu, tau, pv, eta_dot, nu_dot):  # pragma: no cover - compiled
         Body velocity ``[u, v, w (m/s), p, q, r (rad/s)]``.
     tau : ndarray, shape (6,)
         Total generalised force in the body frame ``[X, Y, Z (N), K, M, N (N m)]``.
-    pv : ndarray, shape (92,)
+    pv : ndarray, shape (128,)
         :attr:`BlueROV2Params.packed`: ``M^-1`` (36, row-major), ``M`` (36), linear damping (6),
-        quadratic damping (6), W, B (N), r_g (3, m), r_b (3, m).
+        quadratic damping (6), W, B (N), r_g (3, m), r_b (3, m), ``M_A`` (36, row-major).
+    vc : ndarray, shape (3,)
+        Water (current) velocity in NED at the vehicle, m/s.
     eta_dot : ndarray, shape (6,)
         Output: pose rate, m/s and rad/s.
     nu_dot : ndarray, shape (6,)
@@ -133,6 +186,33 @@ def dyn_row(eta, nu, tau, pv, eta_dot, nu_dot):  # pragma: no cover - compiled
     c3 = v * a2 - w * a1 + q * b2 - r * b1
     c4 = w * a0 - u * a2 + r * b0 - p * b2
     c5 = u * a1 - v * a0 + p * b1 - q * b0
+    # damping velocity: nu in still water, nu_r in a current (the same arithmetic when vc = 0)
+    du = u
+    dv = v
+    dw = w
+    if vc[0] != 0.0 or vc[1] != 0.0 or vc[2] != 0.0:
+        # body-frame water velocity v_c = R^T V_c
+        ucx = r00 * vc[0] + r10 * vc[1] + r20 * vc[2]
+        ucy = r01 * vc[0] + r11 * vc[1] + r21 * vc[2]
+        ucz = r02 * vc[0] + r12 * vc[1] + r22 * vc[2]
+        du = u - ucx
+        dv = v - ucy
+        dw = w - ucz
+        # C nu above used M = M_RB + M_A at nu; replace its added-mass part C_A(nu) nu by
+        # C_A(nu_r) nu_r (the angular parts of nu and nu_r are equal: irrotational current)
+        ar0, ar1, ar2, ar3, ar4, ar5 = _added_mass_coriolis(pv, du, dv, dw, p, q, r)
+        an0, an1, an2, an3, an4, an5 = _added_mass_coriolis(pv, u, v, w, p, q, r)
+        dc = (ar0 - an0, ar1 - an1, ar2 - an2, ar3 - an3, ar4 - an4, ar5 - an5)
+        # M_A nu_c_dot with nu_c_dot = [-omega x v_c, 0]: enters as + M_A nu_c_dot on the right
+        ncx = -(q * ucz - r * ucy)
+        ncy = -(r * ucx - p * ucz)
+        ncz = -(p * ucy - q * ucx)
+        c0 += dc[0] - (pv[92] * ncx + pv[93] * ncy + pv[94] * ncz)
+        c1 += dc[1] - (pv[98] * ncx + pv[99] * ncy + pv[100] * ncz)
+        c2 += dc[2] - (pv[104] * ncx + pv[105] * ncy + pv[106] * ncz)
+        c3 += dc[3] - (pv[110] * ncx + pv[111] * ncy + pv[112] * ncz)
+        c4 += dc[4] - (pv[116] * ncx + pv[117] * ncy + pv[118] * ncz)
+        c5 += dc[5] - (pv[122] * ncx + pv[123] * ncy + pv[124] * ncz)
     # restoring forces: f_g = R^T [0,0,W], f_b = -R^T [0,0,B]
     wgt = pv[84]
     buo = pv[85]
@@ -157,9 +237,9 @@ def dyn_row(eta, nu, tau, pv, eta_dot, nu_dot):  # pragma: no cover - compiled
     g3 = -((yg * fgz - zg * fgy) + (yb * fbz - zb * fby))
     g4 = -((zg * fgx - xg * fgz) + (zb * fbx - xb * fbz))
     g5 = -((xg * fgy - yg * fgx) + (xb * fby - yb * fbx))
-    rhs0 = tau[0] - c0 + (pv[72] + pv[78] * abs(u)) * u - g0
-    rhs1 = tau[1] - c1 + (pv[73] + pv[79] * abs(v)) * v - g1
-    rhs2 = tau[2] - c2 + (pv[74] + pv[80] * abs(w)) * w - g2
+    rhs0 = tau[0] - c0 + (pv[72] + pv[78] * abs(du)) * du - g0
+    rhs1 = tau[1] - c1 + (pv[73] + pv[79] * abs(dv)) * dv - g1
+    rhs2 = tau[2] - c2 + (pv[74] + pv[80] * abs(dw)) * dw - g2
     rhs3 = tau[3] - c3 + (pv[75] + pv[81] * abs(p)) * p - g3
     rhs4 = tau[4] - c4 + (pv[76] + pv[82] * abs(q)) * q - g4
     rhs5 = tau[5] - c5 + (pv[77] + pv[83] * abs(r)) * r - g5
@@ -175,24 +255,25 @@ def dyn_row(eta, nu, tau, pv, eta_dot, nu_dot):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def dyn_batch(eta, nu, tau, pv, eta_dot, nu_dot):  # pragma: no cover - compiled
-    """:func:`dyn_row` over a batch: row ``i`` of every (n, 6) array is one vehicle.
+def dyn_batch(eta, nu, tau, pv, vc, eta_dot, nu_dot):  # pragma: no cover - compiled
+    """:func:`dyn_row_water` over a batch: row ``i`` of every array is one vehicle.
 
-    ``eta``, ``nu``, ``tau`` (n, 6) as in :func:`dyn_row` (m, rad, m/s, rad/s, N, N m); ``pv``
-    (92,) shared by all rows; ``eta_dot``, ``nu_dot`` (n, 6) outputs.
+    ``eta``, ``nu``, ``tau`` (n, 6) as in :func:`dyn_row_water` (m, rad, m/s, rad/s, N, N m);
+    ``pv`` (128,) shared by all rows; ``vc`` (n, 3) NED water velocity, m/s; ``eta_dot``,
+    ``nu_dot`` (n, 6) outputs.
     """
     for i in range(eta.shape[0]):
-        dyn_row(eta[i], nu[i], tau[i], pv, eta_dot[i], nu_dot[i])
+        dyn_row_water(eta[i], nu[i], tau[i], pv, vc[i], eta_dot[i], nu_dot[i])
 
 
 @njit(cache=True)
-def _plant_deriv(eta, nu, thr, thr_cmd, tau_d, kmat, tconst, pv, d_eta, d_nu, d_thr, tau):
+def _plant_deriv(eta, nu, thr, thr_cmd, tau_d, vc, kmat, tconst, pv, d_eta, d_nu, d_thr, tau):
     # pragma: no cover - compiled
     """Right-hand side of the plant (rigid body + first-order thruster lag), one vehicle.
 
     ``tau = tau_d + K thr`` (N, N m; written into the scratch row ``tau``), ``d_thr = (thr_cmd -
-    thr) / tconst`` (N/s), and :func:`dyn_row` for ``d_eta``, ``d_nu``. Shapes: ``kmat`` (6, 6),
-    every other array (6,).
+    thr) / tconst`` (N/s), and :func:`dyn_row_water` (water velocity ``vc`` (3,), NED, m/s) for
+    ``d_eta``, ``d_nu``. Shapes: ``kmat`` (6, 6), every other array (6,).
     """
     for i in range(6):
         acc = tau_d[i]
@@ -200,12 +281,12 @@ def _plant_deriv(eta, nu, thr, thr_cmd, tau_d, kmat, tconst, pv, d_eta, d_nu, d_
             acc += kmat[i, j] * thr[j]
         tau[i] = acc
         d_thr[i] = (thr_cmd[i] - thr[i]) / tconst[i]
-    dyn_row(eta, nu, tau, pv, d_eta, d_nu)
+    dyn_row_water(eta, nu, tau, pv, vc, d_eta, d_nu)
 
 
 @njit(cache=True)
 def rk4_batch(
-    eta, nu, thr, thr_cmd, tau_d, kmat, tconst, pv, dt, nsub, vmax, wmax, status, lo, hi
+    eta, nu, thr, thr_cmd, tau_d, vc, kmat, tconst, pv, dt, nsub, vmax, wmax, status, lo, hi
 ):
     # pragma: no cover - compiled
     """Advance ``n`` plants by ``dt`` with ``nsub`` classic RK4 sub-steps, in place.
@@ -219,12 +300,15 @@ def rk4_batch(
         Thrust command (N), held over the step; clipped in place to ``[lo, hi]``.
     tau_d : ndarray, shape (n, 6)
         Disturbance generalised force in the body frame, N / N m.
+    vc : ndarray, shape (n, 3)
+        Water (current) velocity in NED at each vehicle, m/s, held over the step (zeros: still
+        water, the arithmetic of the still-water model).
     kmat : ndarray, shape (n, 6, 6)
         Effective thruster configuration matrix per vehicle (N or N m per N of thrust).
     tconst : ndarray, shape (6,)
         Thruster time constants, s.
-    pv : ndarray, shape (92,)
-        :attr:`BlueROV2Params.packed` (layout in :func:`dyn_row`).
+    pv : ndarray, shape (128,)
+        :attr:`BlueROV2Params.packed` (layout in :func:`dyn_row_water`).
     dt : float
         Step, s.
     nsub : int
@@ -264,6 +348,7 @@ def rk4_batch(
                 thr[i],
                 thr_cmd[i],
                 tau_d[i],
+                vc[i],
                 kmat[i],
                 tconst,
                 pv,
@@ -284,6 +369,7 @@ def rk4_batch(
                     t1,
                     thr_cmd[i],
                     tau_d[i],
+                    vc[i],
                     kmat[i],
                     tconst,
                     pv,
@@ -328,7 +414,7 @@ def _clip(x, lim):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def pid_kernel(eta, nu, ref, integ, g, pv, dt, sat, tau):  # pragma: no cover - compiled
+def pid_kernel(eta, nu, ref, integ, g, pv, vc, dt, sat, tau):  # pragma: no cover - compiled
     """One step of the cascaded PID (:mod:`aquachat.vehicle.control`), one vehicle.
 
     Parameters
@@ -345,8 +431,12 @@ def pid_kernel(eta, nu, ref, integ, g, pv, dt, sat, tau):  # pragma: no cover - 
         [12:16], vel_ki [16:20], vel_int_limit [20:24], effective masses of u, v, w, r
         [24:28] (kg, kg m^2), max_speed [28] (m/s), max_heave_speed [29] (m/s), max_yaw_rate
         [30] (rad/s), feed-forward flag [31] (1.0 = on).
-    pv : ndarray, shape (92,)
-        :attr:`BlueROV2Params.packed` (layout in :func:`dyn_row`), for the model feed-forward.
+    pv : ndarray, shape (128,)
+        :attr:`BlueROV2Params.packed` (layout in :func:`dyn_row_water`), for the model
+        feed-forward.
+    vc : ndarray, shape (3,)
+        The controller's estimate of the water velocity (NED, m/s) for the feed-forward
+        (:data:`NO_WATER`: still water).
     dt : float
         Control period, s.
     sat : ndarray of bool, shape (4,)
@@ -392,7 +482,7 @@ def pid_kernel(eta, nu, ref, integ, g, pv, dt, sat, tau):  # pragma: no cover - 
         zero = np.zeros(6)
         ed = np.empty(6)
         nd = np.empty(6)
-        dyn_row(eta, nud, zero, pv, ed, nd)
+        dyn_row_water(eta, nud, zero, pv, vc, ed, nd)
         # tau_ff = -M nd  (M at pv[36:72])
         for a in range(4):
             i = idx[a]

@@ -26,10 +26,16 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["BlueROV2Params", "GRAVITY"]
+__all__ = ["BlueROV2Params", "GRAVITY", "NET_BUOYANCY_SCALE"]
 
 GRAVITY: float = 9.81
 """Gravitational acceleration, m/s^2."""
+
+NET_BUOYANCY_SCALE: float = 0.1
+"""Net-buoyancy error of :meth:`BlueROV2Params.perturbed` per unit ``fraction``, as a fraction of
+the plant's weight: at ``fraction = 0.3`` the buoyancy is ``W (1 +- 0.03)`` (+-3.3 N), the trim
+a pilot leaves on a ballasted BlueROV2. The fraction applied to B itself (+-33 N) is a vehicle that
+sinks or floats away, which no allocation of one vertical thruster (F2,4,5) can hold level."""
 
 
 def _check_positive(name: str, value: float) -> None:
@@ -118,6 +124,51 @@ class BlueROV2Params:
         if self.buoyancy is not None:
             _check_positive("buoyancy", self.buoyancy)
 
+    def perturbed(self, rng: np.random.Generator, fraction: float) -> BlueROV2Params:
+        """A plant that differs from this model: each coefficient times ``1 + U(-f, f)``.
+
+        Drawn from ``rng`` in this order: mass, inertia (3), added mass (6), linear damping (6),
+        quadratic damping (6), the CG offset ``r_g`` (3, i.e. the restoring lever ``z_g``) and
+        the net buoyancy. Buoyancy is ``W_plant (1 + f NET_BUOYANCY_SCALE U(-1, 1))`` (see
+        :data:`NET_BUOYANCY_SCALE`); signs (Fossen's) are kept, zero entries stay zero.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The only source of randomness.
+        fraction : float
+            Relative error bound ``f`` in [0, 1) (0.3 = +-30 %).
+
+        Returns
+        -------
+        BlueROV2Params
+        """
+        if not np.isfinite(fraction) or not 0.0 <= fraction < 1.0:
+            raise ValueError(f"fraction = {fraction!r} is outside the limit [0, 1)")
+
+        def scaled(values: tuple[float, ...]) -> tuple[float, ...]:
+            k = 1.0 + rng.uniform(-fraction, fraction, len(values))
+            return tuple(float(v * s) for v, s in zip(values, k, strict=True))
+
+        mass = scaled((self.mass,))[0]
+        inertia = scaled(self.inertia)
+        added = scaled(self.added_mass)
+        lin = scaled(self.linear_damping)
+        quad = scaled(self.quadratic_damping)
+        r_g = scaled(self.r_g)
+        trim = 1.0 + fraction * NET_BUOYANCY_SCALE * float(rng.uniform(-1.0, 1.0))
+        return BlueROV2Params(
+            mass=mass,
+            inertia=inertia,  # type: ignore[arg-type]
+            added_mass=added,  # type: ignore[arg-type]
+            linear_damping=lin,  # type: ignore[arg-type]
+            quadratic_damping=quad,  # type: ignore[arg-type]
+            r_g=r_g,  # type: ignore[arg-type]
+            r_b=self.r_b,
+            buoyancy=mass * self.gravity * trim,
+            gravity=self.gravity,
+        )
+
     # ------------------------------------------------------------------ derived values
     @property
     def weight(self) -> float:
@@ -179,7 +230,8 @@ class BlueROV2Params:
         """Flat float64 vector consumed by the compiled dynamics kernel.
 
         Layout: ``M_inv`` (36, row-major), ``M`` (36), linear damping (6), quadratic damping (6),
-        W, B, r_g (3), r_b (3); 92 values.
+        W, B, r_g (3), r_b (3), ``M_A`` (36, row-major, for the relative-velocity terms); 128
+        values.
         """
         return np.concatenate(
             [
@@ -190,6 +242,7 @@ class BlueROV2Params:
                 [self.weight, self.buoyancy_force],
                 np.asarray(self.r_g, dtype=float),
                 np.asarray(self.r_b, dtype=float),
+                self.added_mass_matrix.ravel(),
             ]
         ).astype(np.float64)
 

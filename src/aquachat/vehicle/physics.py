@@ -131,6 +131,11 @@ class Physics:
         if k.shape != (n, 6, N_THRUSTERS) or not np.all(np.isfinite(k)):
             raise ValueError(f"K must be finite with shape (6, 6) or ({n}, 6, 6), got {k.shape}")
         self.K = np.ascontiguousarray(k)
+        coeff = self.thrusters.thrust_coefficients
+        # what the plant's thrusters deliver: K diag(c) (c = 1: the nominal T200 thrust)
+        self._kplant = (
+            self.K if np.all(coeff == 1.0) else np.ascontiguousarray(self.K * coeff[None, None, :])
+        )
         self.n = int(n)
         self.dt = float(dt)
         self.substeps = int(substeps)
@@ -148,6 +153,7 @@ class Physics:
         self._tconst = self.thrusters.time_constants
         self._cmd = np.zeros((n, N_THRUSTERS))
         self._tau_d = np.zeros((n, 6))
+        self._water = np.zeros((n, 3))
         self._status = np.zeros(n, dtype=np.int64)
         self._pv = self.params.packed
 
@@ -180,7 +186,12 @@ class Physics:
         self.thrust[i] = saturate(self.thrust[i], lo, hi)
 
     # ------------------------------------------------------------------ stepping
-    def step(self, thrust_cmd: ArrayLike, tau_d: ArrayLike | None = None) -> NDArray[np.float64]:
+    def step(
+        self,
+        thrust_cmd: ArrayLike,
+        tau_d: ArrayLike | None = None,
+        water_velocity: ArrayLike | None = None,
+    ) -> NDArray[np.float64]:
         """Advance all vehicles by ``dt``.
 
         Parameters
@@ -189,6 +200,9 @@ class Physics:
             Desired thrust per thruster, N (saturated here to the health-scaled bounds).
         tau_d : array_like, shape (n, 6), optional
             Disturbance generalised force in the body frame, N / N m.
+        water_velocity : array_like, shape (n, 3), optional
+            Current (water velocity) in NED at each vehicle, m/s, held over the step; ``None``
+            keeps :attr:`water_buffer` as it is (zeros unless written: still water).
 
         Returns
         -------
@@ -207,6 +221,8 @@ class Physics:
             self._tau_d[:] = 0.0
         elif tau_d is not self._tau_d:
             self._tau_d[:] = np.asarray(tau_d, dtype=float).reshape(self.n, 6)
+        if water_velocity is not None and water_velocity is not self._water:
+            self._water[:] = np.asarray(water_velocity, dtype=float).reshape(self.n, 3)
         status = self._status
         bad = rk4_batch(
             self.eta,
@@ -214,7 +230,8 @@ class Physics:
             self.thrust,
             cmd,
             self._tau_d,
-            self.K,
+            self._water,
+            self._kplant,
             self._tconst,
             self._pv,
             self.dt,
@@ -241,6 +258,12 @@ class Physics:
     def disturbance_buffer(self) -> NDArray[np.float64]:
         """The (n, 6) body-frame disturbance buffer (see :attr:`command_buffer`)."""
         return self._tau_d
+
+    @property
+    def water_buffer(self) -> NDArray[np.float64]:
+        """The (n, 3) NED water-velocity buffer, m/s (see :attr:`command_buffer`); it keeps its
+        value between steps (zeros: still water)."""
+        return self._water
 
     def _raise(self, i: int, code: int) -> None:
         t = self.time

@@ -251,6 +251,8 @@ class TrackingTask:
         self.allocator = ThrustAllocator(self.K, lo, hi, self.weights)
         self._next_fault = 0
         self.ref = np.zeros(8)
+        self.water_estimate = np.zeros(3)
+        """The current (NED, m/s) the feed-forward assumes; a navigation filter's estimate."""
         self._trajectory: Trajectory = spec.trajectory
         self._t_offset = 0.0
 
@@ -321,7 +323,16 @@ class TrackingTask:
         """Like :meth:`command`, writing into the given (6,) rows."""
         ref = self.reference(t)
         pid_kernel(
-            eta, nu, ref, self.integrators, self._gains, self._pv, self.dt, self.saturated, demand
+            eta,
+            nu,
+            ref,
+            self.integrators,
+            self._gains,
+            self._pv,
+            self.water_estimate,
+            self.dt,
+            self.saturated,
+            demand,
         )
         u = self.allocator.solve(demand)
         thrust_cmd[:] = u

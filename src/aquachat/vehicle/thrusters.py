@@ -93,22 +93,71 @@ class ThrusterParams:
         First-order lag time constant tau of every thruster, s (default 0.2 s).
     max_forward_n, max_reverse_n : float
         T200 limits at 16 V, N (51.4 forward, 39.9 reverse magnitude).
+    time_constants_s : 6 floats or None
+        Per-thruster lag time constants, s, overriding ``time_constant_s`` (a plant whose
+        thrusters differ, see :meth:`perturbed`).
+    thrust_coefficient : 6 floats or None
+        Thrust each thruster delivers per newton of command (dimensionless, default 1): a
+        thrust-per-rpm^2 error of the plant against the controller's map. It scales the
+        plant's wrench only; the command bounds stay the nominal T200 limits.
     """
 
     time_constant_s: float = 0.2
     max_forward_n: float = T200_MAX_FORWARD_N
     max_reverse_n: float = T200_MAX_REVERSE_N
+    time_constants_s: tuple[float, ...] | None = None
+    thrust_coefficient: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         for name in ("time_constant_s", "max_forward_n", "max_reverse_n"):
             v = getattr(self, name)
             if not np.isfinite(v) or v <= 0.0:
                 raise ValueError(f"ThrusterParams.{name} = {v!r} must be finite and > 0")
+        for name in ("time_constants_s", "thrust_coefficient"):
+            v = getattr(self, name)
+            if v is None:
+                continue
+            a = np.asarray(v, dtype=float)
+            if a.shape != (N_THRUSTERS,) or not np.all(np.isfinite(a)) or np.any(a <= 0.0):
+                raise ValueError(
+                    f"ThrusterParams.{name} = {v!r} must be {N_THRUSTERS} finite numbers > 0"
+                )
 
     @property
     def time_constants(self) -> NDArray[np.float64]:
         """Per-thruster time constants (6,), s."""
+        if self.time_constants_s is not None:
+            return np.asarray(self.time_constants_s, dtype=float).copy()
         return np.full(N_THRUSTERS, self.time_constant_s)
+
+    @property
+    def thrust_coefficients(self) -> NDArray[np.float64]:
+        """Delivered thrust per newton of command (6,), dimensionless (ones when nominal)."""
+        if self.thrust_coefficient is None:
+            return np.ones(N_THRUSTERS)
+        return np.asarray(self.thrust_coefficient, dtype=float).copy()
+
+    def perturbed(self, rng: np.random.Generator, fraction: float) -> ThrusterParams:
+        """A plant's thrusters: each lag and thrust coefficient times ``1 + U(-fraction,
+        fraction)``, drawn from ``rng`` (lags first, then coefficients, thruster 1..6).
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+        fraction : float
+            Relative error bound, in [0, 1) (0.3 = +-30 %).
+        """
+        if not np.isfinite(fraction) or not 0.0 <= fraction < 1.0:
+            raise ValueError(f"fraction = {fraction!r} is outside the limit [0, 1)")
+        lag = self.time_constants * (1.0 + rng.uniform(-fraction, fraction, N_THRUSTERS))
+        coeff = self.thrust_coefficients * (1.0 + rng.uniform(-fraction, fraction, N_THRUSTERS))
+        return ThrusterParams(
+            time_constant_s=self.time_constant_s,
+            max_forward_n=self.max_forward_n,
+            max_reverse_n=self.max_reverse_n,
+            time_constants_s=tuple(float(x) for x in lag),
+            thrust_coefficient=tuple(float(x) for x in coeff),
+        )
 
     def bounds(self, health: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Health-scaled bounds ``(lo, hi)`` in N (see :func:`thruster_config.thrust_bounds`)."""
