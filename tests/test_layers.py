@@ -5,10 +5,11 @@ under ``TYPE_CHECKING``.
 The layers, lowest first (docs/ARCHITECTURE.md, "Layers"); a module may import its own layer
 and the layers below, never one above:
 
-    _lazy < vehicle < world < guidance < planning < llm < mission < approaches < viz < bench
-          < api < cli < web
+    _lazy < _input < vehicle < world < guidance < planning < llm < mission < approaches < viz
+          < bench < api < cli < web
 
-``_lazy`` is the one helper below everything: the packages' lazy re-exports (PEP 562).
+``_lazy`` is the one helper below everything: the packages' lazy re-exports (PEP 562);
+``_input`` beside it: bounded, strict reading of user files and safe printing of their text.
 
 ``vehicle`` and ``world`` import no other aquachat package (the plant keeps its own trajectory
 protocol; the world schema its own copy of the thruster matrix), ``vehicle`` is written first
@@ -32,8 +33,8 @@ import aquachat
 SRC = Path(aquachat.__file__).parent
 
 LAYERS: tuple[str, ...] = (
-    "_lazy", "vehicle", "world", "guidance", "planning", "llm", "mission", "approaches", "viz",
-    "bench", "api", "cli", "web",
+    "_lazy", "_input", "vehicle", "world", "guidance", "planning", "llm", "mission", "approaches",
+    "viz", "bench", "api", "cli", "web",
 )
 RANK = {name: k for k, name in enumerate(LAYERS)}
 UI_LIBRARIES = ("typer", "rich")

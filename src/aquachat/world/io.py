@@ -10,6 +10,7 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
+from aquachat._input import InputRejected, load_json_strict, load_yaml_strict, read_text_bounded
 from aquachat.world.models import Scenario
 
 __all__ = [
@@ -88,21 +89,39 @@ def parse_scenario(data: Any, source: str = "<data>") -> Scenario:
         raise ScenarioError(source, format_validation_error(err)) from None
 
 
-def load_scenario_file(path: str | Path) -> Scenario:
-    """Read a scenario from a ``.yaml``/``.yml`` or ``.json`` file."""
+def load_scenario_file(path: str | Path, *, max_bytes: int | None = None) -> Scenario:
+    """Read a scenario from a ``.yaml``/``.yml`` or ``.json`` file, boundedly and strictly.
+
+    The file must be a regular file of at most the input size limit (default 4 MiB, see
+    :mod:`aquachat._input`), UTF-8; YAML is read without tags, with few aliases, no duplicate
+    keys and bounded nesting; JSON as exactly one document without duplicate keys or NaN.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (``.json`` is read as JSON, anything else as YAML).
+    max_bytes : int, optional
+        Size limit, bytes (default: the limit in force, :func:`aquachat._input.max_input_bytes`).
+
+    Raises
+    ------
+    ScenarioError
+        The file cannot be read, is too large or not a regular file, is not valid (strict)
+        YAML/JSON, or a field is invalid (path, value and rule).
+    """
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as err:
-        raise ScenarioError(str(p), [f"cannot read file: {err.strerror or err}"]) from None
+        text = read_text_bounded(p, what="scenario file", max_bytes=max_bytes)
+    except InputRejected as err:
+        raise ScenarioError(str(p), [f"cannot read file: {q}" for q in err.problems]) from None
     try:
         if p.suffix.lower() == ".json":
-            data = json.loads(text)
+            data = load_json_strict(text, source=str(p), what="scenario file")
         else:
-            data = yaml.safe_load(text)
-    except (json.JSONDecodeError, yaml.YAMLError) as err:
+            data = load_yaml_strict(text, source=str(p), what="scenario file")
+    except InputRejected as err:
         kind = p.suffix.lstrip(".") or "YAML"
-        raise ScenarioError(str(p), [f"not valid {kind}: {err}"]) from None
+        raise ScenarioError(str(p), [f"not valid {kind}: {q}" for q in err.problems]) from None
     return parse_scenario(data, str(p))
 
 

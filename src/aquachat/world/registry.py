@@ -7,6 +7,7 @@ from functools import cache
 from importlib import resources
 from pathlib import Path
 
+from aquachat._input import InputRejected, load_yaml_strict
 from aquachat.world.io import ScenarioError, load_scenario_file, parse_scenario
 from aquachat.world.models import Scenario
 
@@ -57,12 +58,15 @@ class ScenarioInfo:
 
 @cache
 def _load_builtin(scenario_id: str) -> Scenario:
+    source = f"builtin:{scenario_id}"
     text = resources.files("aquachat.world").joinpath("builtin", f"{scenario_id}.yaml").read_text(
         encoding="utf-8"
     )
-    import yaml
-
-    return parse_scenario(yaml.safe_load(text), f"builtin:{scenario_id}")
+    try:
+        data = load_yaml_strict(text, source=source)
+    except InputRejected as err:
+        raise ScenarioError(err.source, err.problems) from None
+    return parse_scenario(data, source)
 
 
 def builtin_scenario(scenario_id: str) -> Scenario:
