@@ -35,9 +35,11 @@ from aquachat.mission.metrics import DEFAULT_BODY_RADIUS_M
 from aquachat.planning.plan import InspectNet
 from aquachat.world import builtin_scenario
 from aquachat.world.models import (
+    CAGE_SPACING_MARGIN_M,
     DEFAULT_NET_DIAMETER_M,
     DEFAULT_STANDOFF_M,
     MIN_STANDOFF_CLEARANCE_M,
+    NET_CLEARANCE_M,
     Cage,
     RuleSettings,
     Scenario,
@@ -97,6 +99,28 @@ def test_the_closest_inspection_point_the_world_allows_is_reachable_by_the_execu
     wider = inflate_all(obstacles_from_scenario(scenario), MIN_STANDOFF_CLEARANCE_M + 0.01)
     cyl_wide = [(c.cx, c.cy, c.radius, c.z_top, c.z_bottom) for c in wider]
     assert not point_is_free((cage.x + closest, cage.y, -1.0), cyl_wide)
+
+
+def test_starts_and_stations_the_world_allows_are_free_for_the_executor():
+    """A station or ROV start exactly at the world's net clearance (the closest the geometry
+    check accepts) is outside the nets as the executor's paths inflate them; and two vehicles on
+    the outer inspection circles of two cages at the closest allowed spacing keep their inflated
+    bodies apart."""
+    assert PATH_MARGIN_M <= NET_CLEARANCE_M == MIN_STANDOFF_CLEARANCE_M
+    base = builtin_scenario("paper-w0").model_dump()
+    edge = DEFAULT_NET_DIAMETER_M / 2.0 + NET_CLEARANCE_M
+    base["docking_stations"][0].update(x=edge, y=0.0)
+    base["rovs"][0]["position"] = (0.0, -edge, -1.0)
+    scenario = Scenario.model_validate(base)  # accepted: exactly at the clearance
+    inflated = inflate_all(obstacles_from_scenario(scenario), PATH_MARGIN_M)
+    cyl = [(c.cx, c.cy, c.radius, c.z_top, c.z_bottom) for c in inflated]
+    assert point_is_free(scenario.docking_stations[0].position, cyl)
+    assert point_is_free(scenario.rovs[0].position, cyl)
+    rules = RuleSettings()
+    outer = rules.standoff + rules.standoff_tolerance
+    spacing = scenario.geometry_limits().min_cage_spacing_m
+    assert spacing == 2 * outer + CAGE_SPACING_MARGIN_M
+    assert spacing - 2 * outer >= 2 * PATH_MARGIN_M
 
 
 def test_inspection_distance_is_defined_once():
