@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-__all__ = ["app", "cases", "control", "interpret"]
+__all__ = ["app", "cases", "control", "experiments", "interpret", "run"]
 
 app = typer.Typer(no_args_is_help=True)
 
@@ -190,3 +190,124 @@ def interpret(
     for o in res.missed:
         typer.echo(f"refused {o.case.where} [{o.case.world}] {o.case.text!r}: {o.reason}")
     raise typer.Exit(1 if res.misread else 0)
+
+
+def _split(text: str | None) -> list[str]:
+    return [x.strip() for x in (text or "").split(",") if x.strip()]
+
+
+@app.command("experiments")
+def experiments(
+    json_out: Annotated[bool, typer.Option("--json", help="Print the registry as JSON.")] = False,
+) -> None:
+    """The registered experiments (``bench run ID``): id, paper table, cases."""
+    from aquachat.bench.experiments import EXPERIMENTS
+
+    if json_out:
+        typer.echo(json.dumps([
+            {"id": e.id, "title": e.title, "source": e.source, "approaches": list(e.approaches),
+             "cases": [{"id": c.id, "world": c.world_id, "instruction": c.instruction,
+                        "correct": c.checker.description} for c in e.cases]}
+            for e in EXPERIMENTS.values()], indent=2))
+        return
+    for e in EXPERIMENTS.values():
+        typer.echo(f"{e.id:<20} {len(e.cases):>2} cases  paper table: {e.source:<15} {e.title}")
+
+
+@app.command("run")
+def run(
+    experiment: Annotated[str, typer.Argument(help="Experiment id (aquachat bench experiments).")],
+    approach: Annotated[
+        str | None, typer.Option("--approach", help="Approach(es), comma-separated "
+                                 "(exact, auto, clp, hap, mas, llm+exact; control).")] = None,
+    llm: Annotated[
+        str | None, typer.Option("--llm", help="Model spec(s), comma-separated: openai:M, "
+                                 "local[:PATH], replay:FILE or replay:DIR "
+                                 "(DIR/<case>_<approach>.jsonl).")] = None,
+    runs: Annotated[int, typer.Option("--runs", min=1, help="Runs per case (paper: 20).")] = 1,
+    seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of run 0 (run k: seed+k).")] = 0,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Sweep folder (default runs/experiments/ID); "
+                                  "rows already there are kept and skipped.")] = None,
+    executor: Annotated[
+        str, typer.Option("--executor", help="pool (local processes), ray, or serial.")] = "pool",
+    workers: Annotated[
+        int | None, typer.Option("--workers", min=1, help="Processes / local Ray CPUs.")] = None,
+    address: Annotated[
+        str | None, typer.Option("--address", help="Ray cluster address (default: a local "
+                                 "instance).")] = None,
+    cases: Annotated[
+        str | None, typer.Option("--cases", help="Only these case ids, comma-separated.")] = None,
+    execute: Annotated[
+        bool, typer.Option("--execute/--no-execute", help="Fly valid plans (EXESR).")] = True,
+    quick: Annotated[
+        bool, typer.Option("--quick", help="Fly shortened helices (MissionConfig.quick()).")
+    ] = False,
+    rounds: Annotated[
+        int | None, typer.Option("--rounds", min=1, help="HAP/MAS round limit.")] = None,
+    repair: Annotated[
+        int | None, typer.Option("--repair", min=0, help="Repair rounds (CLP, MAS, LLM+exact).")
+    ] = None,
+    max_tokens: Annotated[
+        int | None, typer.Option("--max-tokens", min=1, help="Reply token cap.")] = None,
+    temperature: Annotated[
+        float | None, typer.Option("--temperature", min=0.0, help="Model temperature.")] = None,
+    control_duration: Annotated[
+        float | None, typer.Option("--control-duration", min=0.1,
+                                   help="Simulated s of each control case (default: whole "
+                                   "helix).")] = None,
+    json_out: Annotated[bool, typer.Option("--json", help="Print the summaries as JSON.")] = False,
+) -> None:
+    """Run an experiment sweep: one recorded row per (case, approach, model, run, seed);
+    results.md (beside the paper's figures), results.csv and success.png in the folder.
+
+    Exit 0 when the sweep finished; 1 when an accepted plan failed the validator (never
+    expected); 2 for bad options; 3 when a job crashed (the others are recorded)."""
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    from aquachat.bench.experiments import get_experiment, plan_jobs, run_sweep
+    from aquachat.bench.experiments.report import summarize, to_markdown, write_outputs
+
+    try:
+        exp = get_experiment(experiment)
+        jobs = plan_jobs(exp, _split(approach) or None, _split(llm), runs=runs, seed=seed,
+                         cases=_split(cases) or None, execute=execute, quick=quick,
+                         rounds=rounds, repair=repair, max_tokens=max_tokens,
+                         temperature=temperature, control_duration_s=control_duration)
+    except (KeyError, ValueError) as err:
+        typer.echo(f"error: {err.args[0] if err.args else err}", err=True)
+        raise typer.Exit(2) from None
+    folder = out if out is not None else Path("runs") / "experiments" / exp.id
+    console = Console(stderr=True)
+    with Progress("[progress.description]{task.description}", BarColumn(),
+                  MofNCompleteColumn(), TimeElapsedColumn(), console=console,
+                  transient=True) as bar:
+        task = bar.add_task(exp.id, total=len(jobs))
+
+        def advance(done: int, total: int, row: dict) -> None:
+            bar.update(task, completed=done, description=f"{exp.id} {row['case']} "
+                       f"{row['approach']}")
+
+        try:
+            res = run_sweep(jobs, folder, executor=executor, workers=workers, address=address,
+                            progress=advance)
+        except ValueError as err:
+            typer.echo(f"error: {err}", err=True)
+            raise typer.Exit(2) from None
+    files = write_outputs(res.rows, folder)
+    summaries = summarize(res.rows)
+    if json_out:
+        typer.echo(json.dumps([s.to_dict() for s in summaries], indent=2))
+    else:
+        typer.echo(to_markdown(summaries))
+        typer.echo(f"{res.ran} row(s) run, {res.skipped} already recorded, {res.total} in all; "
+                   f"rows: {folder / 'rows.jsonl'}")
+        for f in files:
+            typer.echo(f"wrote {f}")
+    for key, message in res.crashed.items():
+        typer.echo(f"error: job {key} crashed (not recorded; rerun to retry): {message}",
+                   err=True)
+    if res.crashed:
+        raise typer.Exit(3)
+    raise typer.Exit(1 if any(s.invalid_through for s in summaries) else 0)
