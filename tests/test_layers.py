@@ -6,7 +6,7 @@ The layers, lowest first (docs/ARCHITECTURE.md, "Layers"); a module may import i
 and the layers below, never one above:
 
     _lazy < _input < vehicle < world < guidance < planning < llm < mission < approaches < viz
-          < bench < api < cli < web
+          < bench < api < web < cli
 
 ``_lazy`` is the one helper below everything: the packages' lazy re-exports (PEP 562);
 ``_input`` beside it: bounded, strict reading of user files and safe printing of their text.
@@ -17,7 +17,8 @@ as tests/vehicle/test_layering.py also keeps it free of ``world``. ``llm`` (mode
 the paper's prompt) needs planning's plan grammar and intent; ``mission`` needs no model;
 ``approaches`` (exact and language-model planners) may use mission's replanner protocol;
 ``viz`` draws run records of ``mission``; ``bench`` runs experiments over all of them; ``api`` is
-the Python API, ``cli`` the command line over it (the only user of typer and rich).
+the Python API, ``web`` the console over it, ``cli`` the command line over both (the only
+user of typer and rich).
 
 ``from aquachat import __version__`` is allowed everywhere (a constant of the root package);
 any other name imported from the root package is the API (``aquachat.plan`` ...).
@@ -34,7 +35,7 @@ SRC = Path(aquachat.__file__).parent
 
 LAYERS: tuple[str, ...] = (
     "_lazy", "_input", "vehicle", "world", "guidance", "planning", "llm", "mission", "approaches",
-    "viz", "bench", "api", "cli", "web",
+    "viz", "bench", "api", "web", "cli",
 )
 RANK = {name: k for k, name in enumerate(LAYERS)}
 UI_LIBRARIES = ("typer", "rich")

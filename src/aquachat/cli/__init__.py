@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import typer
 
-from aquachat.cli import bench, llm, mission, plan, scenario
+from aquachat.cli import bench, console, llm, mission, plan, scenario
 
 __all__ = ["app", "main"]
 
@@ -31,6 +31,7 @@ app.add_typer(bench.app, name="bench", help="Reproduce and extend the paper's ex
 plan.register(app)
 llm.register(app)
 mission.register(app)
+console.register(app)
 
 
 def main() -> None:
