@@ -259,7 +259,8 @@ def run(
     json_out: Annotated[bool, typer.Option("--json", help="Print the summaries as JSON.")] = False,
 ) -> None:
     """Run an experiment sweep: one recorded row per (case, approach, model, run, seed);
-    results.md (beside the paper's figures), results.csv and success.png in the folder.
+    results.md (beside the paper's figures), results.csv and success.png in the folder, over
+    every row it holds.
 
     Exit 0 when the sweep finished; 1 when an accepted plan failed the validator (never
     expected); 2 for bad options; 3 when a job crashed (the others are recorded)."""
@@ -267,6 +268,7 @@ def run(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
     from aquachat.bench.experiments import get_experiment, plan_jobs, run_sweep
+    from aquachat.bench.experiments.records import ROWS_FILE, read_rows
     from aquachat.bench.experiments.report import summarize, to_markdown, write_outputs
 
     try:
@@ -295,8 +297,9 @@ def run(
         except ValueError as err:
             typer.echo(f"error: {err}", err=True)
             raise typer.Exit(2) from None
-    files = write_outputs(res.rows, folder)
-    summaries = summarize(res.rows)
+    recorded = read_rows(folder / ROWS_FILE)  # the folder's table: earlier sweeps' rows too
+    files = write_outputs(recorded, folder)
+    summaries = summarize(recorded)
     if json_out:
         typer.echo(json.dumps([s.to_dict() for s in summaries], indent=2))
     else:
