@@ -146,6 +146,20 @@ def test_the_command_line_refuses_an_overlapping_world_before_planning(tmp_path)
     assert "VALID" not in res.stdout
 
 
+def test_a_duplicate_key_is_refused_not_the_last_one_kept(tmp_path):
+    """``"battery": 40, "battery": 100`` silently gave 100; the strict readers of
+    :mod:`aquachat._input` refuse it with the field path, in YAML and in JSON."""
+    p = _yaml_file(tmp_path, "battery: 40", "battery: 40, battery: 100")
+    with pytest.raises(ScenarioError, match=r"rovs\[0\]\.battery: duplicate key 'battery'"):
+        load_scenario_file(p)
+    doc = json.dumps(_w0()).replace('"battery": 40.0', '"battery": 40, "battery": 100', 1)
+    assert doc.count('"battery"') == 3
+    q = tmp_path / "world.json"
+    q.write_text(doc, encoding="utf-8")
+    with pytest.raises(ScenarioError, match=r"rovs\[0\]\.battery: duplicate key 'battery'"):
+        load_scenario_file(q)
+
+
 def test_json_booleans_and_strings_are_refused_too(tmp_path):
     doc = _w0()
     doc["rovs"][1]["battery"] = True
