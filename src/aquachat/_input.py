@@ -69,6 +69,7 @@ __all__ = [
     "MAX_YAML_ALIAS_NODES",
     "MIB",
     "InputRejected",
+    "decode_utf8",
     "input_size_limit",
     "load_json_file",
     "load_json_strict",
@@ -96,15 +97,16 @@ MAX_YAML_ALIAS_NODES = 10_000
 _LIMIT: ContextVar[int | None] = ContextVar("aquachat_max_input_bytes", default=None)
 
 
-Stage = Literal["read", "yaml", "json", "limit"]
+Stage = Literal["read", "yaml", "json", "shape", "limit"]
 
 
 class InputRejected(ValueError):
     """Input refused before or while it was read.
 
     The message is ``cannot read <what> <source>: <problem>`` (stage ``"read"``),
-    ``<what> <source> is not valid YAML: <problem>`` (``"yaml"``, likewise ``"json"``) or
-    ``<source>: <problem>`` (``"limit"``: a bad limit setting).
+    ``<what> <source> is not valid YAML: <problem>`` (``"yaml"``, likewise ``"json"``),
+    ``<what> <source>: <problem>`` (``"shape"``: valid, but not the kind of document expected)
+    or ``<source>: <problem>`` (``"limit"``: a bad limit setting).
 
     Attributes
     ----------
@@ -112,8 +114,8 @@ class InputRejected(ValueError):
         The file (or ``builtin:ID``, an option, an environment variable) the input came from.
     problems : list of str
         What is wrong, where (field path, line, column), the value and the limit.
-    stage : {"read", "yaml", "json", "limit"}
-        Reading the file, decoding YAML or JSON, or the limit itself.
+    stage : {"read", "yaml", "json", "shape", "limit"}
+        Reading the file, decoding YAML or JSON, the document's shape, or the limit itself.
     what : str
         What the input is (``"scenario file"``, ``"plan file"``).
     """
@@ -125,6 +127,7 @@ class InputRejected(ValueError):
         self.stage = stage
         self.what = what
         lead = {"read": f"cannot read {what} {source}", "limit": source,
+                "shape": f"{what} {source}",
                 "yaml": f"{what} {source} is not valid YAML",
                 "json": f"{what} {source} is not valid JSON"}[stage]
         super().__init__(f"{lead}: " + "; ".join(self.problems))
@@ -264,7 +267,7 @@ def read_text_bounded(path: str | os.PathLike[str], *, what: str,
     if len(data) > limit:
         raise InputRejected(p, [_too_big(f"more than {_size(limit)} (it grew while being "
                                          "read)", limit)], what=what)
-    return _decode_utf8(data, p, what)
+    return decode_utf8(data, source=p, what=what)
 
 
 def _too_big(size: str, limit: int) -> str:
@@ -284,7 +287,14 @@ def _read_at_most(fd: int, n: int) -> bytes:
     return b"".join(chunks)
 
 
-def _decode_utf8(data: bytes, source: str, what: str) -> str:
+def decode_utf8(data: bytes, *, source: str, what: str = "input") -> str:
+    """Bytes as UTF-8 text, strictly (a leading byte-order mark dropped).
+
+    Raises
+    ------
+    InputRejected
+        Naming the first byte that is not UTF-8, its offset and line.
+    """
     if data.startswith(b"\xef\xbb\xbf"):
         data = data[3:]
     try:

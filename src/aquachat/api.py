@@ -162,19 +162,40 @@ def load_scenario(ref: ScenarioLike = None) -> Scenario:
 
 
 def read_plan_file(path: str | os.PathLike[str]) -> str:
-    """The UTF-8 text of a plan file.
+    """The UTF-8 text of a plan file, checked to be exactly one JSON object.
+
+    The file is read boundedly (a regular file within the input size limit, default 4 MiB,
+    :mod:`aquachat._input`) and strictly: one JSON document, an object, without duplicate keys,
+    ``NaN`` or text after it (:func:`aquachat.planning.grammar.load_plan_document`; nothing is
+    extracted from prose, as it is from a model's reply). Its content is the validator's.
 
     Raises
     ------
     InputError
-        ``cannot read plan file <path>: <reason>``.
+        ``cannot read plan file <path>: <reason>`` (missing, not a regular file, too large, not
+        UTF-8) or ``plan file <path> is not valid JSON: <problem>`` (CLI exit 2).
     """
-    p = Path(path)
+    from aquachat._input import InputRejected, read_text_bounded
+    from aquachat.planning.grammar import load_plan_document
+
+    p = os.fspath(path)
     try:
-        return p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        reason = getattr(err, "strerror", None) or err
-        raise InputError(f"cannot read plan file {p}: {reason}") from err
+        text = read_text_bounded(p, what="plan file")
+        load_plan_document(text, source=p, what="plan file")
+    except InputRejected as err:
+        raise InputError(str(err)) from err
+    return text
+
+
+def _load_plan_text(text: str | bytes) -> dict[str, Any]:
+    """A plan document given as text: exactly one JSON object (as a plan file is read)."""
+    from aquachat._input import InputRejected
+    from aquachat.planning.grammar import load_plan_document
+
+    try:
+        return load_plan_document(text, source="(text)", what="plan")
+    except InputRejected as err:
+        raise InputError(str(err)) from err
 
 
 def interpret_instruction(instruction: str, scenario: ScenarioLike = None) -> MissionIntent:
@@ -228,7 +249,9 @@ def _plan_document(plan: PlanLike) -> tuple[Any, MissionIntent | None]:
                              "(no operator approval or no agent agreement)")
         return plan.plan, plan.intent
     if isinstance(plan, os.PathLike):
-        return read_plan_file(plan), None
+        return _load_plan_text(read_plan_file(plan)), None
+    if isinstance(plan, str | bytes | bytearray):
+        return _load_plan_text(plan), None
     return plan, None
 
 
@@ -318,7 +341,9 @@ def validate(
     Parameters
     ----------
     plan : Plan, PlanResult, mapping, str, bytes or os.PathLike
-        A ``str`` is the document's text; a file is given as a :class:`pathlib.Path`.
+        A ``str`` is the document's text; a file is given as a :class:`pathlib.Path`. Text and
+        files must hold exactly one JSON object (:func:`read_plan_file`); what the object
+        holds is judged here.
     scenario : Scenario, id, file or None
     instruction : str, optional
         Check the task rule against this instruction (read by the rule-based interpreter).
@@ -328,7 +353,7 @@ def validate(
     Raises
     ------
     InputError
-        Unreadable scenario or plan file.
+        Unreadable scenario or plan file, plan text that is not exactly one JSON object.
     InstructionRefused
         The instruction cannot be read.
     """

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from aquachat import api
-from aquachat.cli.common import ScenarioOpt, api_errors, fail, out
+from aquachat.cli.common import ScenarioOpt, api_errors, fail, out, reads_input
 
 if TYPE_CHECKING:
     from aquachat.approaches.base import PlanResult
@@ -171,4 +171,4 @@ def prompt_cmd(
 
 def register(app: typer.Typer) -> None:
     """Add ``prompt`` to the application."""
-    app.command("prompt")(prompt_cmd)
+    app.command("prompt")(reads_input(prompt_cmd))

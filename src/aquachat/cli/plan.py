@@ -13,7 +13,7 @@ from typing import Annotated
 import typer
 
 from aquachat import api
-from aquachat.cli.common import ScenarioOpt, api_errors, out, print_plan
+from aquachat.cli.common import ScenarioOpt, api_errors, out, print_plan, reads_input
 from aquachat.cli.llm import (
     ApproachOpt,
     FallbackOpt,
@@ -109,7 +109,8 @@ def validate_cmd(
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Findings as JSON.")] = False,
 ) -> None:
-    """Validate a plan file against a scenario: exit 0 valid, 1 invalid, 2 unreadable input."""
+    """Validate a plan file against a scenario: exit 0 valid, 1 invalid, 2 unreadable input
+    (the file must hold exactly one JSON object)."""
     with api_errors():
         world = api.load_scenario(scenario)
         text = api.read_plan_file(plan_file)
@@ -123,5 +124,5 @@ def validate_cmd(
 
 def register(app: typer.Typer) -> None:
     """Add ``plan`` and ``validate`` to the application."""
-    app.command("plan")(plan_cmd)
-    app.command("validate")(validate_cmd)
+    app.command("plan")(reads_input(plan_cmd))
+    app.command("validate")(reads_input(validate_cmd))

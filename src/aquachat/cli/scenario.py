@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from aquachat.cli.common import api_errors, fail, out
+from aquachat.cli.common import api_errors, fail, out, reads_input
 
 __all__ = ["register", "scenario_app"]
 
@@ -38,6 +38,7 @@ def scenarios_cmd(
 
 
 @scenario_app.command("show")
+@reads_input
 def scenario_show(
     ref: Annotated[str, typer.Argument(help="Scenario id or file.")],
     fmt: Annotated[str, typer.Option("--format", "-f", help="yaml or json")] = "yaml",
@@ -62,6 +63,7 @@ def scenario_schema() -> None:
 
 
 @scenario_app.command("capability")
+@reads_input
 def scenario_capability(
     ref: Annotated[
         str | None, typer.Argument(help="Scenario id or file (default paper-w0).")

@@ -54,13 +54,22 @@ multi-line text) and what was expected there.
 
 Document level
 --------------
-:func:`read_plan` takes a decoded JSON object (``dict``), JSON text (``str``) or UTF-8
-``bytes``. For text it tries, in order: the whole text as JSON; the first fenced block
+Plan *files* (``aquachat validate``/``simulate``, ``aquachat.validate(path)``) and plan text
+given to the API are read strictly by :func:`load_plan_document`: exactly one JSON document,
+an object, within the input limits of :mod:`aquachat._input` (size, nesting, no duplicate keys,
+no ``NaN``); anything else is refused with one message (the CLI exits 2). Nothing is looked for
+inside prose there.
+
+:func:`read_plan` is the tolerant reader of the *model-reply path* (``aquachat.llm.reply``,
+which also names the wrapping as a form finding fed back to the model) and of documents already
+decoded. It takes a decoded JSON object (``dict``), JSON text (``str``) or UTF-8 ``bytes``. For
+text it tries, in order: the whole text as JSON; the first fenced block
 (```` ```json ... ``` ```` or a bare ```` ``` ````) that decodes to a JSON object; the longest
-JSON object embedded in surrounding prose. ``PlanRead.wrapper`` says which (``"none"``,
-``"fence"``, ``"prose"``; ``"object"`` for an already-decoded object); the wrapping itself is not
-an issue. JSON's ``NaN``/``Infinity`` are reported as issues where they occur; duplicate keys
-are reported (the last value is kept, as in JSON).
+JSON object embedded in surrounding prose. This extraction of JSON from prose is for a model's
+replies only; a user's plan file never goes through it. ``PlanRead.wrapper`` says which
+(``"none"``, ``"fence"``, ``"prose"``; ``"object"`` for an already-decoded object); the wrapping
+itself is not an issue. JSON's ``NaN``/``Infinity`` are reported as issues where they occur;
+duplicate keys are reported (the last value is kept, as in JSON).
 
 The document is ``{rov_id: {"Plan": [...], "BatteryStatus": ..., "ThrusterStatus": ...}}``.
 Every ROV key is kept (an ROV whose entry is broken keeps the actions that parse, in order); each
@@ -83,6 +92,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal, NamedTuple
 
+from aquachat._input import InputRejected, decode_utf8, load_json_strict
 from aquachat.planning.plan import (
     Action,
     InspectNet,
@@ -101,6 +111,7 @@ __all__ = [
     "dumps_plan",
     "format_battery_status",
     "format_thruster_status",
+    "load_plan_document",
     "loads_plan",
     "parse_action",
     "parse_battery_status",
@@ -925,7 +936,9 @@ _FENCE = re.compile(r"```[ \t]*[A-Za-z0-9_+.-]*[ \t]*\r?\n?(.*?)```", re.DOTALL)
 
 
 def _find_json(text: str, dec: _Decoder) -> tuple[Any, str] | tuple[None, str]:
-    """Locate the document; returns (value, wrapper) or (None, error message)."""
+    """Locate the document in a model's reply (the whole text, a fence, or the longest object
+    in prose); returns (value, wrapper) or (None, error message). Model replies only: plan
+    files are read by :func:`load_plan_document`, which extracts nothing."""
     stripped = text.strip()
     try:
         return dec.loads(stripped), "none"
@@ -967,6 +980,10 @@ def _find_json(text: str, dec: _Decoder) -> tuple[Any, str] | tuple[None, str]:
 
 def read_plan(doc: Any) -> PlanRead:
     """Read a plan document tolerantly; never raises.
+
+    The reader of the model-reply path (:mod:`aquachat.llm.reply`) and of decoded documents:
+    for text it extracts the JSON object from a Markdown fence or surrounding prose. A user's
+    plan file is read by :func:`load_plan_document` instead (exactly one JSON document).
 
     Parameters
     ----------
@@ -1089,6 +1106,46 @@ def _status(rov: str, entry: Mapping[str, Any], key: str,
                               f"{key!r} must be a string like {example}, found "
                               f"{_describe_value(v)}"))
     return None
+
+
+def load_plan_document(text: str | bytes, *, source: str = "(text)",
+                       what: str = "plan document") -> dict[str, Any]:
+    """The plan document of a plan file: exactly one JSON object, read strictly.
+
+    Unlike :func:`read_plan` (the model-reply path), nothing is extracted from prose or a
+    fence: the text must be one JSON document, an object, within the limits of
+    :func:`aquachat._input.load_json_strict` (nesting, duplicate keys, ``NaN``, text after the
+    document). Its content -- ROV entries, actions, statuses -- is then judged by
+    :func:`read_plan` and the validator (findings, not errors).
+
+    Parameters
+    ----------
+    text : str or bytes
+        The file's text (bytes: UTF-8, a leading byte-order mark dropped).
+    source : str
+        The file, for messages.
+    what : str
+        What it is, for messages (``"plan file"``).
+
+    Returns
+    -------
+    dict
+        The decoded document.
+
+    Raises
+    ------
+    aquachat._input.InputRejected
+        ``<what> <source> is not valid JSON: <problem>`` (line and column, or key path), or
+        ``<what> <source>: the document is a list, not a JSON object ...``.
+    """
+    if isinstance(text, bytes | bytearray | memoryview):
+        text = decode_utf8(bytes(text), source=source, what=what)
+    doc = load_json_strict(text, source=source, what=what)
+    if not isinstance(doc, dict):
+        raise InputRejected(source, [
+            f"the document is {_describe_value(doc)}, not a JSON object mapping ROV ids to "
+            "their plans"], stage="shape", what=what)
+    return doc
 
 
 def parse_plan(doc: Any) -> Plan:
