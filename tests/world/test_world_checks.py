@@ -339,36 +339,38 @@ def test_every_built_in_world_loads():
 
 
 # ------------------------------------------------------------------------------ property tests
-def _brute_force_problems(doc: dict) -> list[tuple]:
-    """The rules of :mod:`aquachat.world.checks`, written as plain pairwise loops."""
+def _brute_force_problems(doc: dict) -> list[str]:
+    """The field paths the rules of :mod:`aquachat.world.checks` refuse, found by plain pairwise
+    loops (one entry per problem: a pair of cages on the later cage)."""
     rules = RuleSettings(**doc.get("rules", {}))
     seabed = doc.get("workspace", {}).get("seabed_z", -30.0)
     need = 2 * (rules.standoff + rules.standoff_tolerance) + 2 * MIN_STANDOFF_CLEARANCE_M
     c = MIN_STANDOFF_CLEARANCE_M
     tol = 1e-9
     cages = doc["cages"]
-    out: list[tuple] = []
+    out: list[str] = []
     for k, cage in enumerate(cages):
         if cage.get("net_bottom", -5.0) < seabed - tol:
-            out.append(("seabed", k))
+            out.append(f"cages[{k}].net_bottom")
     for r, rov in enumerate(doc["rovs"]):
         if rov["position"][2] < seabed - tol:
-            out.append(("seabed rov", r))
+            out.append(f"rovs[{r}].position")
     for i in range(len(cages)):
         for j in range(i + 1, len(cages)):
             d = math.dist((cages[i]["x"], cages[i]["y"]), (cages[j]["x"], cages[j]["y"]))
             if d < need - tol:
-                out.append(("pair", i, j))
-    points = [("station", s["x"], s["y"], 0.0) for s in doc["docking_stations"]]
-    points += [("rov", *r["position"]) for r in doc["rovs"]]
-    for kind, x, y, z in points:
+                out.append(f"cages[{j}]")
+    points = [(f"docking_stations[{k}]", s["x"], s["y"], 0.0)
+              for k, s in enumerate(doc["docking_stations"])]
+    points += [(f"rovs[{k}].position", *r["position"]) for k, r in enumerate(doc["rovs"])]
+    for path, x, y, z in points:
         for cage in cages:
             radius = cage.get("diameter", 5.0) / 2
             top, bottom = cage.get("net_top", 0.0), cage.get("net_bottom", -5.0)
             d = math.dist((x, y), (cage["x"], cage["y"]))
             if d < radius + c - tol and bottom - c + tol < z < top + c - tol:
-                out.append((kind, x, y, z, cage["id"]))
-    return out
+                out.append(path)
+    return sorted(out)
 
 
 _coord = st.floats(-25.0, 25.0, allow_nan=False).map(lambda v: round(v, 3))
@@ -376,9 +378,10 @@ _coord = st.floats(-25.0, 25.0, allow_nan=False).map(lambda v: round(v, 3))
 
 @settings(max_examples=150, deadline=None)
 @given(
-    cage_xy=st.lists(st.tuples(_coord, _coord), min_size=1, max_size=8),
-    diameters=st.lists(st.sampled_from([2.0, 4.0, 5.0]), min_size=8, max_size=8),
-    bottoms=st.lists(st.sampled_from([-5.0, -10.0, -20.0, -31.0]), min_size=8, max_size=8),
+    # at most 6 cages: 15 pairs, 18 station-net and ROV-net overlaps, all under the listing cap
+    cage_xy=st.lists(st.tuples(_coord, _coord), min_size=1, max_size=6),
+    diameters=st.lists(st.sampled_from([2.0, 4.0, 5.0]), min_size=6, max_size=6),
+    bottoms=st.lists(st.sampled_from([-5.0, -10.0, -20.0, -31.0]), min_size=6, max_size=6),
     station_xy=st.lists(st.tuples(_coord, _coord), min_size=1, max_size=3),
     rov_xyz=st.lists(st.tuples(_coord, _coord, st.sampled_from([0.0, -1.0, -5.3, -12.0, -30.5])),
                      min_size=1, max_size=3),
@@ -404,7 +407,8 @@ def test_random_worlds_are_accepted_iff_the_brute_force_check_accepts_them(
         return
     with pytest.raises(ScenarioError) as info:
         parse_scenario(doc)
-    assert len(info.value.problems) == len(expected), (info.value.problems, expected)
+    found = sorted(line.split(": value ")[0] for line in info.value.problems)
+    assert found == expected, info.value.problems
 
 
 def test_the_kd_tree_search_agrees_with_the_dense_one():
