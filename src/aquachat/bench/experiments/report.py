@@ -65,6 +65,8 @@ class CaseSummary:
     tokens_mean: float
     gap_distance_pct: float | None
     gap_makespan_pct: float | None
+    bound_gap_pct: float | None
+    proven_optimal: int
     refused: int
     invalid_through: int
     detection_delay_median_s: float | None
@@ -140,6 +142,9 @@ def summarize(rows: Iterable[Mapping[str, Any]]) -> list[CaseSummary]:
             tokens_mean=statistics.fmean(float((r.get("prompt_tokens") or 0)
                                                + (r.get("completion_tokens") or 0)) for r in rs),
             gap_distance_pct=_mean(gaps_d), gap_makespan_pct=_mean(gaps_m),
+            bound_gap_pct=_mean([r["bound_gap_pct"] for r in rs
+                                 if r.get("bound_gap_pct") is not None]),
+            proven_optimal=sum(1 for r in rs if r.get("optimal")),
             refused=sum(1 for r in rs if r.get("refused")),
             invalid_through=sum(1 for r in rs if r.get("invalid_through")),
             detection_delay_median_s=statistics.median(delays) if delays else None,
@@ -179,8 +184,11 @@ def to_markdown(summaries: Sequence[CaseSummary]) -> str:
                     "plan time median (IQR) s", "calls", "tokens", "gap dist. %",
                     "gap makespan %", "refused", "invalid through"]
             faults = exp.id.startswith("ours-faults")
+            scale = exp.id.startswith("ours-scale")
             if faults:
                 head += ["detection delay s", "coverage lost"]
+            if scale:
+                head += ["gap to bound %", "proven optimal"]
             head.append("paper")
             lines += [_md_row(head), _md_row(["---"] * len(head))]
             for s in rows:
@@ -193,6 +201,8 @@ def to_markdown(summaries: Sequence[CaseSummary]) -> str:
                 if faults:
                     cells += [_fmt(s.detection_delay_median_s, 2),
                               _fmt(s.coverage_lost_mean, 2)]
+                if scale:
+                    cells += [_fmt(s.bound_gap_pct, 1), f"{s.proven_optimal}/{s.runs}"]
                 cells.append(s.paper)
                 lines.append(_md_row(cells))
         blocks.append("\n".join(lines))

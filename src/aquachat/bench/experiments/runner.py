@@ -20,6 +20,9 @@ What a row measures
 ``gap_distance_pct``, ``gap_makespan_pct``
     The plan's total travel distance and its makespan (longest per-ROV travel, m: the plan-level
     time proxy) against the exact planner's plan for the same intent, in percent.
+``bound_gap_pct``, ``optimal``
+    When the exact planner made the plan: its distance above the planner's proven lower bound,
+    percent, and whether it is proven optimal.
 ``invalid_through``
     An accepted plan the validator rejects when re-run on it here (must never happen).
 """
@@ -266,6 +269,9 @@ def _plan_case(job: Job, case: ExperimentCase, world: Scenario) -> dict[str, Any
                    completion_tokens=result.completion_tokens, notes=list(result.notes),
                    _plan=result.plan if accepted else None, _intent=result.intent)
         out["refused"] = not accepted
+        if result.exact is not None:  # the exact planner planned: its own proven bound
+            out.update(bound_gap_pct=100.0 * result.exact.gap, optimal=result.exact.optimal,
+                       planner_method=result.exact.method)
         if accepted and result.plan is not None:
             out["invalid_through"] = not validate_plan(result.plan, world, result.intent).valid
     out["plan_time_s"] = time.perf_counter() - t0
