@@ -55,6 +55,13 @@ import yaml
 from numpy.typing import NDArray
 
 from aquachat import __version__
+from aquachat._input import (
+    InputRejected,
+    load_json_file,
+    load_json_strict,
+    load_yaml_file,
+    read_bytes_bounded,
+)
 from aquachat.planning.grammar import parse_plan
 from aquachat.planning.plan import Plan
 from aquachat.world.io import dump_scenario, load_scenario_file
@@ -666,9 +673,11 @@ class RunRecord:
 
 
 def _read_events(path: Path) -> tuple[tuple[dict[str, Any], ...], bool]:
+    """events.jsonl, bounded (a regular file within the input size limit); each line one JSON
+    object, read strictly; a torn last line skipped."""
     if not path.exists():
         return (), False
-    text = path.read_bytes().decode("utf-8", errors="replace")
+    text = read_bytes_bounded(path, what="events file").decode("utf-8", errors="replace")
     lines = text.split("\n")
     torn = False
     if lines and lines[-1] == "":
@@ -679,11 +688,12 @@ def _read_events(path: Path) -> tuple[tuple[dict[str, Any], ...], bool]:
     for k, line in enumerate(lines):
         last = k == len(lines) - 1
         try:
-            obj = json.loads(line)
-        except json.JSONDecodeError as err:
+            obj = load_json_strict(line, source=f"{path} line {k + 1}", what="event")
+        except InputRejected as err:
             if last and torn:
                 break
-            raise ValueError(f"{path}: line {k + 1} is not valid JSON: {err}") from None
+            raise ValueError(f"{path}: line {k + 1} is not valid JSON: "
+                             f"{'; '.join(err.problems)}") from None
         if last and torn:
             # a complete JSON object without newline: keep it, it was fully written
             torn = False
@@ -696,13 +706,16 @@ def _read_events(path: Path) -> tuple[tuple[dict[str, Any], ...], bool]:
 def read_run(run_dir: str | os.PathLike[str]) -> RunRecord:
     """Read a run folder (complete or interrupted).
 
+    Every file is read boundedly and strictly (:mod:`aquachat._input`: regular files within
+    the input size limit; one JSON document, YAML without tags or duplicate keys).
+
     Raises
     ------
     FileNotFoundError
         When the folder or its scenario.yaml / plan.json is missing.
     ValueError
-        When an event line other than a torn last one is not valid JSON, summary.json is not,
-        or config.yaml is not YAML.
+        When a file is too large or not a regular file, an event line other than a torn last
+        one is not valid JSON, summary.json or plan.json is not, or config.yaml is not YAML.
     """
     d = Path(run_dir)
     if not d.is_dir():
@@ -711,18 +724,15 @@ def read_run(run_dir: str | os.PathLike[str]) -> RunRecord:
         if not (d / name).exists():
             raise FileNotFoundError(f"{str(d / name)!r} is missing: not a run folder")
     scenario = load_scenario_file(d / _SCENARIO)
-    plan = json.loads((d / _PLAN).read_text(encoding="utf-8"))
-    events, torn = _read_events(d / _EVENTS)
-    summary: dict[str, Any] | None = None
-    if (d / _SUMMARY).exists():
-        try:
-            summary = json.loads((d / _SUMMARY).read_text(encoding="utf-8"))
-        except json.JSONDecodeError as err:
-            raise ValueError(f"{str(d / _SUMMARY)!r} is not valid JSON: {err}") from None
-    config: dict[str, Any] | None = None
-    if (d / _CONFIG).exists():
-        try:
-            config = yaml.safe_load((d / _CONFIG).read_text(encoding="utf-8"))
-        except yaml.YAMLError as err:
-            raise ValueError(f"{str(d / _CONFIG)!r} is not valid YAML: {err}") from None
+    try:
+        plan = load_json_file(d / _PLAN, what="plan file")
+        events, torn = _read_events(d / _EVENTS)
+        summary: dict[str, Any] | None = None
+        if (d / _SUMMARY).exists():
+            summary = load_json_file(d / _SUMMARY, what="summary file")
+        config: dict[str, Any] | None = None
+        if (d / _CONFIG).exists():
+            config = load_yaml_file(d / _CONFIG, what="config file")
+    except InputRejected as err:
+        raise ValueError(str(err)) from None
     return RunRecord(d, scenario, plan, events, summary, torn, config)
