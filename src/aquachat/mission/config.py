@@ -458,21 +458,24 @@ def dump_run_config(config: RunConfig) -> str:
 def load_run_config(path: str | Path, *, base_mission: MissionConfig | None = None) -> RunConfig:
     """Read a ``config.yaml`` (complete, or partial: unspecified keys default).
 
+    The file is read boundedly and strictly (:mod:`aquachat._input`: a regular file within
+    the input size limit, UTF-8; YAML without tags, few aliases, no duplicate keys).
+
     Raises
     ------
     ConfigError
-        The file cannot be read, is not YAML, or holds an unknown key or a bad value.
+        The file cannot be read (missing, too large, not a regular file), is not (strict) YAML,
+        or holds an unknown key or a bad value.
     """
-    import yaml
+    from aquachat._input import InputRejected, load_yaml_strict, read_text_bounded
 
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        reason = getattr(err, "strerror", None) or err
-        raise ConfigError(f"cannot read config file {p}: {reason}") from None
+        text = read_text_bounded(p, what="config file")
+    except InputRejected as err:
+        raise ConfigError(f"cannot read config file {p}: {'; '.join(err.problems)}") from None
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        raise ConfigError(f"config file {p} is not YAML: {err}") from None
+        data = load_yaml_strict(text, source=str(p), what="config file")
+    except InputRejected as err:
+        raise ConfigError(f"config file {p} is not YAML: {'; '.join(err.problems)}") from None
     return RunConfig.from_dict(data if data is not None else {}, base_mission=base_mission)
