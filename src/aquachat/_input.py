@@ -77,6 +77,7 @@ __all__ = [
     "load_yaml_strict",
     "max_input_bytes",
     "megabytes",
+    "read_bytes_bounded",
     "read_text_bounded",
     "safe_text",
 ]
@@ -220,10 +221,7 @@ def read_text_bounded(path: str | os.PathLike[str], *, what: str,
                       max_bytes: int | None = None) -> str:
     """The UTF-8 text of a regular file no larger than the size limit.
 
-    The file is opened without blocking and checked with ``fstat`` before anything is read:
-    folders, devices (``/dev/zero``, ``/dev/urandom``), pipes and sockets are refused, and so
-    is a file whose size is over the limit. At most limit + 1 bytes are read (a file that grows
-    while it is read is refused too, never read whole). A leading UTF-8 byte-order mark is
+    :func:`read_bytes_bounded`, then strict UTF-8 decoding: a leading byte-order mark is
     dropped; any other byte that is not UTF-8 is refused with its offset and line.
 
     Parameters
@@ -243,8 +241,35 @@ def read_text_bounded(path: str | os.PathLike[str], *, what: str,
     Raises
     ------
     InputRejected
-        ``source`` is the path; the problem says ``<what>`` and why (kind of file, size and
-        limit, the first bad byte).
+        ``cannot read <what> <path>: <why>`` (kind of file, size and limit, the first bad
+        byte).
+    """
+    data = read_bytes_bounded(path, what=what, max_bytes=max_bytes)
+    return decode_utf8(data, source=os.fspath(path), what=what)
+
+
+def read_bytes_bounded(path: str | os.PathLike[str], *, what: str,
+                       max_bytes: int | None = None) -> bytes:
+    """The bytes of a regular file no larger than the size limit.
+
+    The file is opened without blocking and checked with ``fstat`` before anything is read:
+    folders, devices (``/dev/zero``, ``/dev/urandom``), pipes and sockets are refused, and so
+    is a file whose size is over the limit. At most limit + 1 bytes are read (a file that grows
+    while it is read is refused too, never read whole).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    what : str
+        What the file is, for messages.
+    max_bytes : int, optional
+        Size limit, bytes (default: :func:`max_input_bytes`).
+
+    Raises
+    ------
+    InputRejected
+        ``cannot read <what> <path>: <why>`` (missing, kind of file, size and limit).
     """
     p = os.fspath(path)
     limit = max_input_bytes(max_bytes)
@@ -267,7 +292,7 @@ def read_text_bounded(path: str | os.PathLike[str], *, what: str,
     if len(data) > limit:
         raise InputRejected(p, [_too_big(f"more than {_size(limit)} (it grew while being "
                                          "read)", limit)], what=what)
-    return decode_utf8(data, source=p, what=what)
+    return data
 
 
 def _too_big(size: str, limit: int) -> str:
