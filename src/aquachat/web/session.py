@@ -411,6 +411,9 @@ class ConsoleSession:
             result = self._proposal_result
             if result is None:
                 raise ConsoleConflict("there is no plan to approve; plan first")
+            if result.plan is None:
+                raise ConsoleConflict("the approach produced no plan: there is nothing to "
+                                      "approve (the notes say why)")
             if not result.valid:
                 raise ConsoleConflict("the validator rejects this plan (or its approach did not "
                                       "accept it): it cannot be approved")

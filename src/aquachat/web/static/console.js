@@ -101,7 +101,7 @@ function renderWorld(world) {
 // --------------------------------------------------------------------------- proposal
 function renderValidation(report, rowsByKey) {
   const box = clear($("validation"));
-  if (!report) { box.appendChild(el("div", { className: "err" }, "no plan to validate")); return; }
+  if (!report) { box.appendChild(el("div", { className: "err" }, "No readable plan to validate: the notes above say why.")); return; }
   for (const block of report.blocks) {
     box.appendChild(el("div", {}, block.header));
     for (const f of block.findings) {
