@@ -24,6 +24,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from aquachat._input import InputRejected, load_json_strict, read_text_bounded
 from aquachat.llm.client import Completion, LLMClient, LLMError, Message, Usage
 
 __all__ = [
@@ -153,27 +154,33 @@ def append_record(path: Path, record: Mapping[str, Any]) -> None:
 def read_transcript(path: Path | str) -> list[dict[str, Any]]:
     """The records of a JSON Lines transcript, in call order (blank lines skipped).
 
+    The file is read boundedly (a regular file within the input size limit, UTF-8,
+    :mod:`aquachat._input`) and each line strictly (one JSON document, no duplicate keys, no
+    ``NaN``, bounded nesting).
+
     Raises
     ------
     TranscriptError
-        The file is missing, a line is not a JSON object, or a record lacks ``messages``,
-        ``schema_name`` or ``reply``; the message names the file and the line number.
+        The file is missing, too large or not a regular file, a line is not a JSON object, or a
+        record lacks ``messages``, ``schema_name`` or ``reply``; the message names the file and
+        the line number.
     """
     path = Path(path)
+    if not path.exists():
+        raise TranscriptError(f"transcript {path} does not exist")
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise TranscriptError(f"transcript {path} does not exist") from None
-    except OSError as exc:
-        raise TranscriptError(f"cannot read transcript {path}: {exc}") from None
+        text = read_text_bounded(path, what="transcript")
+    except InputRejected as exc:
+        raise TranscriptError(str(exc)) from None
     records: list[dict[str, Any]] = []
     for number, line in enumerate(text.splitlines(), start=1):
         if not line.strip():
             continue
         try:
-            record = json.loads(line)
-        except json.JSONDecodeError as exc:
-            raise TranscriptError(f"transcript {path} line {number} is not JSON: {exc}") from None
+            record = load_json_strict(line, source=f"{path} line {number}", what="transcript")
+        except InputRejected as exc:
+            raise TranscriptError(f"transcript {path} line {number} is not JSON: "
+                                  f"{'; '.join(exc.problems)}") from None
         if not isinstance(record, dict):
             raise TranscriptError(f"transcript {path} line {number} is not a JSON object")
         missing = [key for key in _REQUIRED_KEYS if key not in record]
