@@ -21,7 +21,7 @@ import typer
 from rich.table import Table
 
 from aquachat import __version__, api
-from aquachat.cli.common import ScenarioOpt, api_errors, err, out, print_plan
+from aquachat.cli.common import ScenarioOpt, api_errors, err, out, print_plan, reads_input
 from aquachat.cli.llm import (
     ApproachOpt,
     FallbackOpt,
@@ -300,6 +300,6 @@ def rerun_cmd(
 
 def register(app: typer.Typer) -> None:
     """Add ``simulate``, ``mission`` and ``rerun`` to the application."""
-    app.command("simulate")(simulate_cmd)
-    app.command("mission")(mission_cmd)
-    app.command("rerun")(rerun_cmd)
+    app.command("simulate")(reads_input(simulate_cmd))
+    app.command("mission")(reads_input(mission_cmd))
+    app.command("rerun")(reads_input(rerun_cmd))
