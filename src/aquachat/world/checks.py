@@ -288,13 +288,13 @@ def seabed_problems(world: WorldGeometry) -> list[GeometryProblem]:
     """ROV starts and net bottoms below ``world.seabed_z``."""
     floor = world.seabed_z - GEOMETRY_TOL_M
     problems = []
-    for p in np.flatnonzero(world.rov_xyz[:, 2] < floor) if len(world.rov_xyz) else ():
+    for p in np.flatnonzero(world.rov_xyz[:, 2] < floor):
         x, y, z = (float(v) for v in world.rov_xyz[p])
         problems.append(GeometryProblem(("rovs", int(p), "position"), (x, y, z), (
             f"ROV {world.rov_ids[p]} starts below the seabed: z = {z:g} m, "
             f"workspace.seabed_z is {world.seabed_z:g} m")))
     low = []
-    for k in np.flatnonzero(world.cage_bottom < floor) if len(world.cage_bottom) else ():
+    for k in np.flatnonzero(world.cage_bottom < floor):
         b = float(world.cage_bottom[k])
         low.append(GeometryProblem(("cages", int(k), "net_bottom"), (b,), (
             f"the net of {world.cage_ids[k]} reaches below the seabed: net_bottom {b:g} m, "
