@@ -6,7 +6,12 @@ NED/body frames internally; the one conversion lives in :mod:`aquachat.vehicle.f
 
 Identifiers follow RULES.md: cages ``cage_<n>``, docking stations ``docking_station_<n>``,
 vehicles ``ROV<n>`` (``n`` a positive integer). Every model is frozen and refuses unknown keys,
-so a scenario file with a typo is refused instead of silently ignored.
+so a scenario file with a typo is refused instead of silently ignored. A number must be written as
+a number: a boolean (``true``, YAML's ``yes``) or a string (``"40"``) is refused, not coerced; an
+integer is fine where a float is expected. Every :class:`Scenario` has its geometry checked
+(:mod:`aquachat.world.checks`): cages apart by two inspection circles and
+:data:`CAGE_SPACING_MARGIN_M`, docking stations and ROV starts outside every net inflated by
+:data:`NET_CLEARANCE_M`, ROV starts and nets at or above the seabed.
 """
 
 from __future__ import annotations
