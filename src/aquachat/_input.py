@@ -54,12 +54,18 @@ from itertools import accumulate
 from typing import Any, Literal
 
 import yaml
+from yaml.composer import Composer
+from yaml.constructor import SafeConstructor
 from yaml.events import (
     AliasEvent,
     CollectionStartEvent,
     ScalarEvent,
 )
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+from yaml.parser import Parser
+from yaml.reader import Reader
+from yaml.resolver import Resolver
+from yaml.scanner import Scanner
 
 __all__ = [
     "DEFAULT_MAX_INPUT_BYTES",
@@ -364,13 +370,12 @@ class _Refusal(Exception):
     """Raised inside the loader; :func:`load_yaml_strict` turns it into InputRejected."""
 
 
-class _StrictLoader(yaml.SafeLoader):
-    """PyYAML's safe loader with aquachat's limits: no tags, few aliases (and a bounded
+class _StrictComposer(Composer):
+    """PyYAML's composer with aquachat's limits: no tags, few aliases (and a bounded
     expansion), no recursive aliases, plain scalar keys without duplicates or merges, bounded
     nesting. The checks run while the document is composed, before anything is built."""
 
-    def __init__(self, stream: str) -> None:
-        super().__init__(stream)
+    def init_limits(self) -> None:
         self.path: list[str | int] = []
         self.depth = 0
         self.aliases = 0
@@ -458,6 +463,31 @@ class _StrictLoader(yaml.SafeLoader):
                 raise _Refusal(f"{where}: duplicate key {key_node.value!r} ({at}); each key may "
                                "appear once")
         return node
+
+
+try:  # libyaml's parser (C) gives the events, the composer above checks them: ~6x faster
+    from yaml._yaml import CParser as _LibyamlParser
+
+    _PARSER: tuple[type, ...] = (_LibyamlParser,)
+except ImportError:  # pragma: no cover - PyYAML without libyaml: its pure-Python parser
+    _PARSER = (Reader, Scanner, Parser)
+
+
+class _StrictLoader(_StrictComposer, SafeConstructor, Resolver, *_PARSER):  # type: ignore[misc]
+    """A parser's events (libyaml's when installed), the strict composer, the safe
+    constructor and YAML 1.1's implicit types."""
+
+    def __init__(self, stream: str) -> None:
+        if _PARSER[0] is Reader:  # pragma: no cover
+            Reader.__init__(self, stream)
+            Scanner.__init__(self)
+            Parser.__init__(self)
+        else:
+            _PARSER[0].__init__(self, stream)
+        _StrictComposer.__init__(self)
+        SafeConstructor.__init__(self)
+        Resolver.__init__(self)
+        self.init_limits()
 
 
 def load_yaml_strict(text: str, *, source: str, what: str = "document") -> Any:
