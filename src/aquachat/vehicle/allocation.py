@@ -64,6 +64,8 @@ __all__ = [
     "allocation_objective",
     "max_wrench_per_dof",
     "pseudo_inverse_clip",
+    "restoring_moment_limits",
+    "TILT_BISECTION_STEPS",
 ]
 
 #: Relative singular-value cut-off for the pseudo-inverses and the null-space basis.
@@ -454,6 +456,83 @@ def _kernel(
 _EMPTY_TABLE = np.zeros((0, 1, 1))
 _EMPTY_TABLE.setflags(write=False)  # same numba signature as the (read-only) tables
 
+#: Bisection steps of the tilt-safe scaling (the demand scale is found to 2^-14).
+TILT_BISECTION_STEPS: int = 14
+
+
+@njit(cache=True)
+def _moments_ok(K, x, mlim):  # pragma: no cover - compiled
+    """Roll and pitch moments of ``K x`` (rows 3, 4) within ``[-mlim[0], mlim[1]]`` and
+    ``[-mlim[2], mlim[3]]`` (N m)."""
+    mr = 0.0
+    mp = 0.0
+    for j in range(x.shape[0]):
+        mr += K[3, j] * x[j]
+        mp += K[4, j] * x[j]
+    tol = 1.0 + 1e-9
+    return (
+        -mlim[0] * tol <= mr <= mlim[1] * tol and -mlim[2] * tol <= mp <= mlim[3] * tol
+    )
+
+
+@njit(cache=True)
+def _tilt_safe_kernel(
+    A, sw, tau, lo, hi, table, N, max_iter, K, mlim
+):  # pragma: no cover - compiled
+    """:func:`_kernel`, then, if the roll or pitch moment of the solution leaves ``mlim``
+    (N m; negative and positive roll, negative and positive pitch magnitudes), the largest
+    demand scale that keeps both within it: first the horizontal demand
+    (X, Y, N, and the K, M rows) is scaled by ``s`` in [0, 1] with the heave demand kept; if even
+    ``s = 0`` tilts too much, the heave demand is scaled too. ``tau = 0`` gives ``u = 0`` (the
+    least-norm minimiser), so a safe scale always exists. Returns (x, status, iterations,
+    horizontal scale, heave scale)."""
+    x, status, iters = _kernel(A, sw, tau, lo, hi, table, N, max_iter)
+    if status != 0 or _moments_ok(K, x, mlim):
+        return x, status, iters, 1.0, 1.0
+    t = tau.copy()
+    best = np.zeros(x.shape[0])
+    # stage 1: horizontal scale with the heave demand kept
+    t[0] = 0.0
+    t[1] = 0.0
+    t[3] = 0.0
+    t[4] = 0.0
+    t[5] = 0.0
+    x0, st0, it0 = _kernel(A, sw, t, lo, hi, table, N, max_iter)
+    iters += it0
+    zscale = 1.0
+    if st0 != 0:
+        return x0, st0, iters, 0.0, 1.0
+    if _moments_ok(K, x0, mlim):
+        lo_s = 0.0
+        best[:] = x0
+        hi_s = 1.0
+        for _ in range(TILT_BISECTION_STEPS):
+            mid = 0.5 * (lo_s + hi_s)
+            for k in (0, 1, 3, 4, 5):
+                t[k] = mid * tau[k]
+            xm, stm, itm = _kernel(A, sw, t, lo, hi, table, N, max_iter)
+            iters += itm
+            if stm == 0 and _moments_ok(K, xm, mlim):
+                lo_s = mid
+                best[:] = xm
+            else:
+                hi_s = mid
+        return best, 0, iters, lo_s, zscale
+    # stage 2: no horizontal demand, heave scaled
+    lo_s = 0.0
+    hi_s = 1.0
+    for _ in range(TILT_BISECTION_STEPS):
+        mid = 0.5 * (lo_s + hi_s)
+        t[2] = mid * tau[2]
+        xm, stm, itm = _kernel(A, sw, t, lo, hi, table, N, max_iter)
+        iters += itm
+        if stm == 0 and _moments_ok(K, xm, mlim):
+            lo_s = mid
+            best[:] = xm
+        else:
+            hi_s = mid
+    return best, 0, iters, 0.0, lo_s
+
 
 def _run_kernel(
     A: FloatArray,
@@ -463,9 +542,15 @@ def _run_kernel(
     hi: FloatArray,
     table: FloatArray,
     N: FloatArray,
+    tilt: tuple[FloatArray, FloatArray] | None = None,
 ) -> tuple[FloatArray, int]:
     m = A.shape[1]
-    x, status, iters = _kernel(A, sw, tau, lo, hi, table, N, 60 + 10 * m)
+    if tilt is None:
+        x, status, iters = _kernel(A, sw, tau, lo, hi, table, N, 60 + 10 * m)
+    else:
+        x, status, iters, _, _ = _tilt_safe_kernel(
+            A, sw, tau, lo, hi, table, N, 60 + 10 * m, tilt[0], tilt[1]
+        )
     if status == 3:
         raise ValueError(f"tau[{iters}] = {float(tau[iters])!r} is not finite")
     if status != 0:
@@ -618,13 +703,21 @@ class ThrustAllocator:
         Precompute the pseudo-inverse of every column subset (``2^m`` tables, only if
         ``m <= MAX_TABLE_THRUSTERS``); otherwise they are computed during each solve.
 
+    moment_limits : 2 floats or None
+        Tilt safety (rows ``[X, Y, Z, K, M, N]`` only): the largest roll and pitch moments (N m)
+        a command may produce, e.g. :func:`restoring_moment_limits`. When the bounded
+        least-squares solution exceeds one, the demand is scaled down (horizontal first, then
+        heave; :func:`_tilt_safe_kernel`) to the largest scale that respects both, so the
+        hydrostatic restoring moment can always hold the vehicle. A demand whose solution stays
+        within them is solved exactly as without limits.
+
     Notes
     -----
     The object is immutable; when faults change the bounds, call :meth:`with_bounds`, which
     reuses the precomputed tables (they depend on ``K`` and ``weights`` only).
     """
 
-    __slots__ = ("_K", "_w", "_A", "_sw", "_lo", "_hi", "_table", "_N")
+    __slots__ = ("_K", "_w", "_A", "_sw", "_lo", "_hi", "_table", "_N", "_tilt")
 
     def __init__(
         self,
@@ -634,10 +727,18 @@ class ThrustAllocator:
         weights: ArrayLike | None = None,
         *,
         precompute: bool = True,
+        moment_limits: ArrayLike | None = None,
         _table: FloatArray | None = None,
     ) -> None:
         Km = _as_matrix(K).copy()
         n, m = Km.shape
+        self._tilt: tuple[FloatArray, FloatArray] | None = None
+        if moment_limits is not None:
+            lim = _moment_limits4(moment_limits)
+            if n != 6:
+                raise ValueError(f"moment_limits needs a 6-row K (X, Y, Z, K, M, N), got {n}")
+            lim.setflags(write=False)
+            self._tilt = (Km, lim)
         w = _check_weights(weights, n)
         lo_a, hi_a = _check_bounds(lo, hi, m)
         sw = np.sqrt(_normalised_weights(w))
@@ -698,7 +799,27 @@ class ThrustAllocator:
 
     def with_bounds(self, lo: ArrayLike, hi: ArrayLike) -> ThrustAllocator:
         """A new allocator with other bounds (e.g. after a fault), sharing the precomputation."""
-        return ThrustAllocator(self._K, lo, hi, self._w, _table=self._table)
+        return ThrustAllocator(
+            self._K, lo, hi, self._w, _table=self._table, moment_limits=self.moment_limits
+        )
+
+    @property
+    def moment_limits(self) -> FloatArray | None:
+        """Moment limits (N m) of the tilt-safe mode, or None: magnitudes of negative and
+        positive roll, negative and positive pitch (4,)."""
+        return None if self._tilt is None else self._tilt[1]
+
+    def solve_within(self, tau: ArrayLike, moment_limits: FloatArray) -> FloatArray:
+        """:meth:`solve` with these moment limits (4,), N m (negative/positive roll,
+        negative/positive pitch magnitudes, each >= 0) for this solve only, e.g. limits a
+        tilt feedback narrows as the vehicle leans (:class:`~aquachat.vehicle.sim.TrackingTask`)."""
+        t = np.array(tau, dtype=np.float64)
+        if t.shape != (6,) or self._K.shape[0] != 6:
+            raise ValueError(f"solve_within needs a 6-row K and tau of shape (6,), got {t.shape}")
+        return _run_kernel(
+            self._A, self._sw, t, self._lo, self._hi, self._table, self._N, (self._K,
+                                                                           moment_limits)
+        )[0]
 
     # -- solving -----------------------------------------------------------------------------
     def _solve(self, tau: ArrayLike) -> tuple[FloatArray, int]:
@@ -706,7 +827,9 @@ class ThrustAllocator:
         if t.shape != (self._K.shape[0],):
             raise ValueError(f"tau must have shape ({self._K.shape[0]},), got {t.shape}")
         # _run_kernel also rejects a non-finite tau (checked inside the kernel)
-        return _run_kernel(self._A, self._sw, t, self._lo, self._hi, self._table, self._N)
+        return _run_kernel(
+            self._A, self._sw, t, self._lo, self._hi, self._table, self._N, self._tilt
+        )
 
     def solve(self, tau: ArrayLike) -> FloatArray:
         """Thrusts (N, shape (m,)) for the demanded generalised force ``tau`` (N / N·m).
@@ -727,6 +850,47 @@ class ThrustAllocator:
             weights=self._w,
             iterations=iters,
         )
+
+
+def _moment_limits4(limits: ArrayLike) -> FloatArray:
+    """(roll, pitch) or (-roll, +roll, -pitch, +pitch) magnitudes, N m, as 4 floats >= 0."""
+    a = np.asarray(limits, dtype=np.float64)
+    if a.shape == (2,):
+        a = np.array([a[0], a[0], a[1], a[1]])
+    if a.shape != (4,) or not np.all(np.isfinite(a)) or np.any(a < 0.0):
+        raise ValueError(
+            f"moment_limits must be 2 or 4 finite numbers >= 0 (N m), got {np.asarray(limits)!r}"
+        )
+    return np.ascontiguousarray(a.copy())
+
+
+def restoring_moment_limits(
+    z_g: float, weight: float, max_tilt_rad: float, margin: float = 1.0
+) -> tuple[float, float]:
+    """Roll and pitch moments (N m) the hydrostatic restoring moment holds at a tilt.
+
+    A moment ``M`` is held at the pitch ``theta`` with ``z_g W sin(theta) = M`` (Fossen's
+    ``g(eta)`` for a CG ``z_g`` below the centre of buoyancy), so commanding at most
+    ``margin * z_g W sin(max_tilt)`` keeps the steady tilt below ``max_tilt``.
+
+    Parameters
+    ----------
+    z_g : float
+        CG below the centre of buoyancy, m (> 0).
+    weight : float
+        W, N.
+    max_tilt_rad : float
+        Largest steady roll or pitch, rad, in (0, pi/2).
+    margin : float
+        Factor <= 1 for the model's uncertainty in ``z_g W`` (e.g. 0.7 for +-30 %).
+    """
+    if not (z_g > 0.0 and weight > 0.0 and 0.0 < max_tilt_rad < math.pi / 2 and margin > 0.0):
+        raise ValueError(
+            f"need z_g > 0, weight > 0, 0 < max_tilt_rad < pi/2, margin > 0; got {z_g!r}, "
+            f"{weight!r}, {max_tilt_rad!r}, {margin!r}"
+        )
+    m = margin * z_g * weight * math.sin(max_tilt_rad)
+    return (m, m)
 
 
 def pseudo_inverse_clip(

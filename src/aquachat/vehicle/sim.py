@@ -21,8 +21,9 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from aquachat.vehicle.allocation import ThrustAllocator
+from aquachat.vehicle.allocation import ThrustAllocator, restoring_moment_limits
 from aquachat.vehicle.control import N_INTEGRATORS, PIDGains
+from aquachat.vehicle.current import WaterCurrent
 from aquachat.vehicle.dynamics import rotation_matrix
 from aquachat.vehicle.frames import (
     ned_to_scenario_position,
@@ -30,9 +31,11 @@ from aquachat.vehicle.frames import (
     wrap_angle,
 )
 from aquachat.vehicle.kernels import pid_kernel
+from aquachat.vehicle.navigation import NavigationConfig, NavigationLane
 from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.physics import Physics
 from aquachat.vehicle.reference import Trajectory
+from aquachat.vehicle.sensors import SensorSuite
 from aquachat.vehicle.thruster_config import BLUEROV2_K, N_THRUSTERS
 from aquachat.vehicle.thrusters import ThrusterFault, ThrusterParams, health_at, thruster_power
 
@@ -53,6 +56,9 @@ vector ~ (-0.072, -0.001, 0, -0.018, 0.997, 0), so a surge force comes with a pi
 ``M ~= 0.072 X``; demanding ``M = 0`` at full weight would cost surge authority."""
 
 AXES: tuple[str, ...] = ("x", "y", "z", "yaw")
+
+TILT_SOFT_FRACTION: float = 0.6
+"""Fraction of :attr:`VehicleSpec.tilt_limit` from which the leaning moment is narrowed."""
 
 
 @dataclass(frozen=True)
@@ -149,6 +155,22 @@ class VehicleSpec:
     model : BlueROV2Params or None
         Parameters the controller believes (feed-forward, effective masses); ``None`` = the plant's.
         A different value models parameter mismatch.
+    sensors : SensorSuite or None
+        ``None``: the controller reads the true state (ideal sensing). Otherwise it reads the
+        estimate of a :class:`~aquachat.vehicle.navigation.NavigationLane` fed by these sensors.
+    navigation : NavigationConfig or None
+        Filter tuning with ``sensors`` (default :class:`NavigationConfig`).
+    tilt_limit : float or None
+        Tilt-safe allocation, rad (``None``: off): no command's roll or pitch moment beyond
+        what the controller's model's restoring moment ``z_g W sin(tilt_limit)`` holds, and, as
+        the (estimated) roll or pitch passes ``TILT_SOFT_FRACTION * tilt_limit``, the moment that
+        would lean the vehicle further is narrowed linearly to 0 at ``tilt_limit`` (feedback
+        that covers the plant's ``z_g``, weight and thrust errors; moments that right the vehicle
+        keep the full limit).
+    tilt_margin : float
+        Factor on that moment for the model's uncertainty in ``z_g W``.
+    current_feedforward : bool
+        With ``sensors``: give the feed-forward the filter's current estimate.
     """
 
     trajectory: Trajectory
@@ -159,6 +181,11 @@ class VehicleSpec:
     initial_yaw: float | None = None
     K: NDArray[np.float64] | None = field(default=None, repr=False, compare=False)
     model: BlueROV2Params | None = None
+    sensors: SensorSuite | None = None
+    navigation: NavigationConfig | None = None
+    tilt_limit: float | None = None
+    tilt_margin: float = 1.0
+    current_feedforward: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.trajectory, Trajectory):
@@ -248,7 +275,18 @@ class TrackingTask:
         self._fault_times = sorted({f.at_s for f in self._faults})
         self.health = np.ones(N_THRUSTERS)
         lo, hi = thrusters.bounds(self.health)
-        self.allocator = ThrustAllocator(self.K, lo, hi, self.weights)
+        self.moment_limits = (
+            None
+            if spec.tilt_limit is None
+            else restoring_moment_limits(
+                params.z_g, params.weight, spec.tilt_limit, spec.tilt_margin
+            )
+        )
+        self.allocator = ThrustAllocator(
+            self.K, lo, hi, self.weights, moment_limits=self.moment_limits
+        )
+        self._tilt_hard = spec.tilt_limit
+        self._mlim = np.zeros(4)
         self._next_fault = 0
         self.ref = np.zeros(8)
         self.water_estimate = np.zeros(3)
@@ -334,9 +372,27 @@ class TrackingTask:
             self.saturated,
             demand,
         )
-        u = self.allocator.solve(demand)
+        if self._tilt_hard is None:
+            u = self.allocator.solve(demand)
+        else:
+            u = self.allocator.solve_within(demand, self._tilt_limits(eta))
         thrust_cmd[:] = u
         _achieved(self.K, u, demand, achieved, self.saturated)
+
+    def _tilt_limits(self, eta: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Moment limits (4,), N m, of this step: the base limit, narrowed on the side that
+        leans the vehicle further as roll / pitch pass the soft tilt (see VehicleSpec)."""
+        assert self.moment_limits is not None and self._tilt_hard is not None
+        base = self.moment_limits[0]
+        hard = self._tilt_hard
+        soft = TILT_SOFT_FRACTION * hard
+        for axis, angle in ((0, float(eta[3])), (1, float(eta[4]))):
+            f = min(max((hard - abs(angle)) / (hard - soft), 0.0), 1.0)
+            lean = 2 * axis + (1 if angle > 0.0 else 0)  # positive moment raises the angle
+            self._mlim[2 * axis] = base
+            self._mlim[2 * axis + 1] = base
+            self._mlim[lean] = base * f
+        return self._mlim
 
     def command(
         self, eta: NDArray[np.float64], nu: NDArray[np.float64], t: float
@@ -363,6 +419,11 @@ class SimResult:
     thrust : (N, 6) N (actual, after the lag)
     tau_demand, tau_achieved : (N, 6) body generalised force demanded / ``K u``, N and N m
     health : (N, 6)
+    estimated_position, estimated_yaw, estimated_body_velocity : (N, 3), (N,), (N, 6) or None
+        What the controller believed (navigation filter), with sensors; ``None`` when it read
+        the true state.
+    estimated_water : (N, 3) or None
+        The filter's current estimate, NED, m/s.
     """
 
     t: NDArray[np.float64]
@@ -378,6 +439,26 @@ class SimResult:
     tau_demand: NDArray[np.float64]
     tau_achieved: NDArray[np.float64]
     health: NDArray[np.float64]
+    estimated_position: NDArray[np.float64] | None = None
+    estimated_yaw: NDArray[np.float64] | None = None
+    estimated_body_velocity: NDArray[np.float64] | None = None
+    estimated_water: NDArray[np.float64] | None = None
+
+    def navigation_errors(self) -> dict[str, float]:
+        """RMS of estimate - truth: ``position`` (horizontal, m), ``depth`` (m), ``velocity``
+        (body linear, m/s) and ``yaw`` (rad); empty without a navigation filter."""
+        if self.estimated_position is None:
+            return {}
+        assert self.estimated_yaw is not None and self.estimated_body_velocity is not None
+        dp = self.estimated_position - self.position
+        dv = self.estimated_body_velocity[:, :3] - self.body_velocity[:, :3]
+        dy = wrap_angle(self.estimated_yaw - self.yaw)
+        return {
+            "position": float(np.sqrt(np.mean(np.sum(dp[:, :2] ** 2, axis=1)))),
+            "depth": float(np.sqrt(np.mean(dp[:, 2] ** 2))),
+            "velocity": float(np.sqrt(np.mean(np.sum(dv**2, axis=1)))),
+            "yaw": float(np.sqrt(np.mean(dy**2))),
+        }
 
     @property
     def errors(self) -> NDArray[np.float64]:
@@ -443,6 +524,7 @@ def simulate(
     rng: np.random.Generator | None = None,
     record_every: int = 1,
     on_step: Callable[[float, Physics], None] | None = None,
+    water: WaterCurrent | None = None,
 ) -> list[SimResult]:
     """Simulate vehicles tracking their trajectories; one batched plant step per control step.
 
@@ -457,9 +539,12 @@ def simulate(
         RK4 sub-steps per control period.
     params, thrusters : parameters (defaults: BlueROV2, T200 with 0.2 s lag)
     current : CurrentModel or None
-        Disturbance; gusts need ``rng``.
+        Disturbance force; gusts need ``rng``.
     rng : numpy.random.Generator or None
-        Only source of randomness (gusts).
+        Only source of randomness: gusts (from ``rng`` itself) and, for vehicles with sensors,
+        one child generator each (``rng.spawn``) for their sensor noise.
+    water : WaterCurrent or None
+        Moving water (relative-velocity dynamics); gusts need ``rng``.
     record_every : int
         Record every k-th control step (the first and last step are always recorded).
     on_step : callable(t, physics) or None
@@ -478,6 +563,10 @@ def simulate(
     thrusters = thrusters or ThrusterParams()
     if current is not None and current.gust_std > 0 and rng is None:
         raise ValueError("current.gust_std > 0 needs an explicit numpy.random.Generator rng")
+    if water is not None and water.gust_std > 0 and rng is None:
+        raise ValueError("water.gust_std > 0 needs an explicit numpy.random.Generator rng")
+    if any(v.sensors is not None for v in vehicles) and rng is None:
+        raise ValueError("vehicles with sensors need an explicit numpy.random.Generator rng")
     if duration is None:
         duration = max(v.trajectory.duration for v in vehicles)
     if not math.isfinite(duration) or duration < 0:
@@ -493,6 +582,7 @@ def simulate(
         pos = p0 if v.initial_position is None else np.asarray(v.initial_position, float)
         yaw = y0 if v.initial_yaw is None else float(v.initial_yaw)
         phys.set_pose(i, pos, yaw)
+    lanes = _navigation_lanes(vehicles, tasks, phys, thrusters, rng)
 
     steps = int(round(duration / dt))
     rec_idx = sorted(set(range(0, steps + 1, record_every)) | {steps})
@@ -510,13 +600,28 @@ def simulate(
     tau_d = phys.disturbance_buffer
     gust = np.zeros((n, 2))
     use_current = current is not None and current.active
+    use_water = water is not None and water.active
+    water_gust = water.start_gusts(n, rng) if use_water and water is not None else None
+    # estimates per recorded sample: NED eta 0:6, nu 6:12, water 12:15
+    nav_buf = np.zeros((n, n_rec, 15)) if any(lane is not None for lane in lanes) else None
     r_i = 0
     for k in range(steps + 1):
         t = k * dt
         for i, task in enumerate(tasks):
             if task.update_health(t):
                 phys.set_health(i, task.health)
-            task.command_into(phys.eta[i], phys.nu[i], t, cmd[i], dem[i], ach[i])
+            lane = lanes[i]
+            if lane is None:
+                task.command_into(phys.eta[i], phys.nu[i], t, cmd[i], dem[i], ach[i])
+            else:
+                est = lane.step(t, phys.eta[i], phys.nu[i], cmd[i])
+                if vehicles[i].current_feedforward:
+                    task.water_estimate[:] = est.water
+                task.command_into(est.eta, est.nu, t, cmd[i], dem[i], ach[i])
+                if nav_buf is not None and rec_mask[k]:
+                    nav_buf[i, r_i, 0:6] = est.eta
+                    nav_buf[i, r_i, 6:12] = est.nu
+                    nav_buf[i, r_i, 12:15] = est.water
             refs[i] = task.ref
         if rec_mask[k]:
             t_rec[r_i] = t
@@ -527,6 +632,9 @@ def simulate(
         if use_current:
             assert current is not None
             current.disturbance_into(phys.eta, gust, dt, rng, tau_d)
+        if use_water:
+            assert water is not None and water_gust is not None
+            water.velocity_into(phys.eta, water_gust, dt, rng, phys.water_buffer)
         phys.step(cmd, tau_d)
         if on_step is not None:
             on_step(phys.time, phys)
@@ -549,9 +657,55 @@ def simulate(
                 tau_demand=b[:, 26:32].copy(),
                 tau_achieved=b[:, 32:38].copy(),
                 health=b[:, 38:44].copy(),
+                **_estimates(nav_buf, i, lanes[i] is not None),
             )
         )
     return results
+
+
+def _navigation_lanes(
+    vehicles: Sequence[VehicleSpec],
+    tasks: Sequence[TrackingTask],
+    phys: Physics,
+    thrusters: ThrusterParams,
+    rng: np.random.Generator | None,
+) -> list[NavigationLane | None]:
+    """One :class:`NavigationLane` per vehicle with sensors (its own child generator), starting
+    from the true initial pose; ``None`` for vehicles that read the true state."""
+    with_sensors = [i for i, v in enumerate(vehicles) if v.sensors is not None]
+    if not with_sensors:
+        return [None] * len(vehicles)
+    assert rng is not None
+    children = rng.spawn(len(with_sensors))
+    lanes: list[NavigationLane | None] = [None] * len(vehicles)
+    for child, i in zip(children, with_sensors, strict=True):
+        v = vehicles[i]
+        assert v.sensors is not None
+        lanes[i] = NavigationLane(
+            v.sensors,
+            tasks[i].params,
+            phys.eta[i].copy(),
+            child,
+            K=tasks[i].K,
+            thruster_time_constant=thrusters.time_constant_s,
+            config=v.navigation,
+        )
+    return lanes
+
+
+def _estimates(
+    nav_buf: NDArray[np.float64] | None, i: int, has_lane: bool
+) -> dict[str, NDArray[np.float64] | None]:
+    """The ``estimated_*`` fields of vehicle ``i``'s :class:`SimResult` (scenario frame)."""
+    if nav_buf is None or not has_lane:
+        return {}
+    b = nav_buf[i]
+    return {
+        "estimated_position": ned_to_scenario_position(b[:, 0:3]),
+        "estimated_yaw": ned_to_scenario_yaw(b[:, 5]),
+        "estimated_body_velocity": b[:, 6:12].copy(),
+        "estimated_water": b[:, 12:15].copy(),
+    }
 
 
 def _as_weights(w: ArrayLike | None) -> tuple[float, ...] | None:
