@@ -104,6 +104,17 @@ class MissionConfig:
     record_flush_s : float
         Stored samples are handed to the recorder every this many simulated seconds (and at
         the end), so a killed run keeps all but the last stretch.
+    min_separation_m : float
+        Least centre-to-centre distance of two ROVs, m, checked every control step
+        (:mod:`aquachat.mission.separation`: 2 x the 0.23 m body radius plus a margin); a run
+        that comes closer is not a success.
+    separation_margin_m : float
+        Allowance for tracking errors added to ``min_separation_m`` when the executor keeps
+        ROVs apart, m: transits are deconflicted at ``min_separation_m + separation_margin_m``
+        and station slots are ``min_separation_m + 2 x separation_margin_m`` apart.
+    station_slots : int
+        Parking slots per docking station (its own point and a ring around it); an ROV that
+        finds every slot taken waits at a holding point outside the ring.
     """
 
     dt: float = 0.02
@@ -134,6 +145,9 @@ class MissionConfig:
     max_blocked_replans: int = 2
     telemetry_every: int = 1
     record_flush_s: float = 60.0
+    min_separation_m: float = 2.0
+    separation_margin_m: float = 1.0
+    station_slots: int = 7
 
     def __post_init__(self) -> None:
         for name in ("dt", "cruise_speed", "accel", "helix_pitch", "helix_speed", "incapable_speed",
@@ -143,11 +157,12 @@ class MissionConfig:
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
                 raise ValueError(f"MissionConfig.{name} = {v!r} must be finite and > 0")
-        for name in ("recharge_time_s", "known_fault_delay_s", "battery_margin_pct"):
+        for name in ("recharge_time_s", "known_fault_delay_s", "battery_margin_pct",
+                     "min_separation_m", "separation_margin_m"):
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"MissionConfig.{name} = {v!r} must be finite and >= 0")
-        for name in ("substeps", "record_every", "telemetry_every"):
+        for name in ("substeps", "record_every", "telemetry_every", "station_slots"):
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:
                 raise ValueError(f"MissionConfig.{name} = {v!r} must be an integer >= 1")

@@ -22,6 +22,7 @@ from aquachat.mission.battery import BatteryComparison, compare_battery
 from aquachat.mission.coverage import NetCoverage
 from aquachat.mission.metrics import MissionMetrics, rov_metrics
 from aquachat.mission.replan import MissionState
+from aquachat.mission.separation import SeparationReport
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.plan import Action, MoveTo, Plan
 from aquachat.planning.rollout import rollout
@@ -232,6 +233,7 @@ class MissionResult:
     wall_time_s: float
     intent: MissionIntent | None = None
     metrics: MissionMetrics | None = None
+    separation: SeparationReport | None = None
 
     @property
     def real_time_factor(self) -> float:
@@ -337,6 +339,8 @@ def mission_summary(result: MissionResult) -> dict[str, Any]:
     doc["min_clearance_m"] = result.min_clearance_m
     doc["real_time_factor"] = result.real_time_factor
     doc["n_replans"] = len(result.replans)
+    if result.separation is not None:
+        doc.update(result.separation.to_dict())
     rovs = doc.get("rovs")
     merged: dict[str, Any] = {}
     metric_rovs = {}

@@ -6,6 +6,27 @@ trajectories and ends them: ``move_to`` (an RRT* path behind a :class:`TurnInPla
 ``inspect_net`` (a helix, with a connector when needed), arrival and its timeout, docking,
 recharging and the battery trigger. The choices are documented in
 :mod:`aquachat.mission.executor`.
+
+Keeping ROVs apart (:mod:`aquachat.mission.separation`)
+-------------------------------------------------------
+- Station slots: a ``move_to`` a docking station flies to a *slot* of that station
+  (:class:`~aquachat.mission.separation.SlotBook`): the station's own point (the plan's point)
+  when free, else the free slot nearest to the ROV on a ring around it, ``min_separation_m +
+  2 x separation_margin_m`` apart, inside the workspace and clear of the nets. The slot is booked
+  when the transit starts and held while the ROV is docked, recharging or parked; it is released
+  when the ROV leaves. With every slot taken the ROV flies to a holding point outside the ring
+  and waits there (queued, rechecking every :data:`QUEUE_RECHECK_S`) until one is free. The plan
+  (and what the validator sees) still says ``move_to docking_station_k``.
+- Deconfliction: before a transit or a helix starts, its timed reference is checked against the
+  other ROVs' *reservations* (their current trajectories in time, then their end points) at
+  ``min_separation_m + separation_margin_m``, every :data:`SEPARATION_SAMPLE_S`. A conflict with
+  an ROV holding still is re-routed around it (RRT* with a cylinder about its point), one with an
+  inspecting ROV around its helix; a conflict with a moving ROV (or one that cannot be re-routed)
+  waits at the start point (event ``separation_wait``) and checks again. After
+  :data:`MAX_SEPARATION_WAIT_S` of waiting for one action the ROV goes on
+  (``separation_wait_timeout``; the measurement still reports any violation). The same checks
+  run for the actions a replan installs. Every extra RRT* query draws its generator from the
+  same stream as the others, so the same seed gives the same run.
 """
 
 from __future__ import annotations
@@ -17,18 +38,26 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from aquachat.guidance.geometry import Cylinder, point_clearance
 from aquachat.guidance.helix import HelixTrajectory
 from aquachat.guidance.rrt import Path, PlanningError, plan_path
 from aquachat.guidance.timing import TrapezoidalPolylineTrajectory
 from aquachat.guidance.trajectory import HoldTrajectory, SequenceTrajectory, Trajectory
 from aquachat.mission.config import MissionConfig
 from aquachat.mission.results import MissionError, PathRecord
+from aquachat.mission.separation import (
+    Conflict,
+    Reservation,
+    SlotBook,
+    first_conflict,
+    station_slots,
+)
 from aquachat.planning.plan import Action, InspectNet, MoveTo
 from aquachat.vehicle.frames import ned_to_scenario_position
 from aquachat.world.models import Scenario
 
 if TYPE_CHECKING:
-    from aquachat.guidance.geometry import Bounds, Cylinder
+    from aquachat.guidance.geometry import Bounds
     from aquachat.mission.battery import BatteryModel
     from aquachat.vehicle.physics import Physics
     from aquachat.vehicle.sim import TrackingTask
@@ -38,7 +67,11 @@ __all__ = [
     "HOLD",
     "IDLE",
     "INSPECT",
+    "MAX_SEPARATION_WAIT_S",
     "MOVE",
+    "QUEUE_RECHECK_S",
+    "SEPARATION_SAMPLE_S",
+    "WAIT",
     "RovState",
     "Sequencing",
     "TurnInPlace",
@@ -70,6 +103,22 @@ IDLE, MOVE, INSPECT, HOLD, DONE = "idle", "move", "inspect", "hold", "done"
 """Modes of :attr:`RovState.mode`: no segment, a ``move_to``, a helix, holding at a station
 (recharge), finished."""
 
+WAIT = "wait"
+"""Mode of an ROV holding still before its current action until it is clear of the others (or,
+queued, until a slot is free)."""
+
+SEPARATION_SAMPLE_S: float = 0.5
+"""Time step of the deconfliction check, s (two ROVs at cruise speed close 0.5 m in it)."""
+
+MAX_SEPARATION_WAIT_S: float = 600.0
+"""Longest wait for one action, s; then the ROV goes on (event ``separation_wait_timeout``)."""
+
+QUEUE_RECHECK_S: float = 2.0
+"""A queued ROV (every slot of its station taken) checks for a free slot this often, s."""
+
+_REROUTES = 3
+"""RRT* queries with extra keep-out cylinders per attempt to start a transit."""
+
 
 class RovState:
     """Mutable execution state of one ROV during a run."""
@@ -97,6 +146,8 @@ class RovState:
         self.current_action: Action | None = None
         self.battery_checked = -1
         self.blocked = 0  # consecutive blocked-path replans
+        self.wait_since: float | None = None  # first wait for the current action, s
+        self.queued = False  # flying to / waiting at a holding point of a full station
 
     @property
     def exec_index(self) -> int:
@@ -159,10 +210,147 @@ class Sequencing:
     changed: bool
     next_seg_t: float
 
+    slot_book: SlotBook
+    _reservations: dict[int, tuple[Any, float, Reservation]]
+
     # the executor's (declared for the type checker; the executor's methods take precedence)
     event: Any
     capable: Any
     replan: Any
+
+    # ------------------------------------------------------------------ slots and reservations
+    def init_slots(self) -> None:
+        """The station slots (:func:`station_slots`) and the slot book; an ROV that starts on a
+        station's point holds its first slot."""
+        cfg = self.cfg
+        spacing = cfg.min_separation_m + 2.0 * cfg.separation_margin_m
+        clear = cfg.rrt.margin + cfg.separation_margin_m
+
+        def keep(points: NDArray[np.float64]) -> NDArray[np.bool_]:
+            return self.bounds.contains(points) & (point_clearance(points, self.obstacles) >= clear)
+
+        self.slot_book = SlotBook([
+            station_slots(st.id, st.position, spacing, max_slots=cfg.station_slots, keep=keep)
+            for st in self.sc.docking_stations
+        ])
+        self._reservations = {}
+        for r in self.rovs:
+            for st in self.sc.docking_stations:
+                near = np.linalg.norm(r.end_pos - np.array(st.position)) <= cfg.arrival_tolerance_m
+                if near and not self.slot_book._taken(st.id, self.slot_book.slot_of, r.id) & {0}:
+                    self.slot_book.book(r.id, st.id, "slot", 0)
+                    break
+
+    @property
+    def keep_apart_m(self) -> float:
+        """Distance the deconfliction keeps between references, m."""
+        return self.cfg.min_separation_m + self.cfg.separation_margin_m
+
+    def docked_point(self, r: RovState, station: str) -> NDArray[np.float64]:
+        """Where ``r`` docked at ``station``: its slot (or, after a queue timeout, its holding
+        point) there, else the station's point, m."""
+        book = self.slot_book
+        have = book.slot_of.get(r.id)
+        if have is not None and have[0] == station and have[1] > 0:
+            return book.stations[station].slots[have[1]].copy()
+        hold = book.hold_of.get(r.id)
+        if hold is not None and hold[0] == station:
+            return book.stations[station].holding[hold[1]].copy()
+        return np.array(self.sc.station_by_id[station].position, dtype=float)
+
+    def reservation(self, j: RovState) -> Reservation:
+        """Where ROV ``j``'s reference will be (its current trajectory, then its end point)."""
+        task = self.tasks[j.i]
+        traj, t0 = task.trajectory, task.trajectory_start
+        cached = self._reservations.get(j.i)
+        if cached is not None and cached[0] is traj and cached[1] == t0:
+            return cached[2]
+        dur = float(traj.duration)
+        count = int(math.floor(dur / SEPARATION_SAMPLE_S)) + 2
+        offsets = np.minimum(np.arange(count) * SEPARATION_SAMPLE_S, dur)
+        points = np.array([traj.sample(float(s))[0] for s in offsets], dtype=float)
+        res = Reservation(float(t0), SEPARATION_SAMPLE_S, points, float(t0) + dur)
+        self._reservations[j.i] = (traj, t0, res)
+        return res
+
+    def conflict_of(self, r: RovState, traj: Trajectory, t: float,
+                    start_delay: float = 0.0) -> tuple[Conflict | None, list[RovState]]:
+        """The first conflict of ``traj`` (started at ``t + start_delay`` s, r holding its
+        start before) with the other ROVs' reservations, and those ROVs (in order)."""
+        others = [j for j in self.rovs if j is not r]
+        if not others:
+            return None, others
+        res = [self.reservation(j) for j in others]
+        dur = float(traj.duration) + start_delay
+        horizon = max([t + dur] + [min(x.t_end, t + dur + 1200.0) for x in res])
+        count = int(math.ceil((horizon - t) / SEPARATION_SAMPLE_S)) + 1
+        times = t + np.arange(count) * SEPARATION_SAMPLE_S
+        own_t = np.clip(times - t - start_delay, 0.0, float(traj.duration))
+        moving = own_t < traj.duration
+        own = np.empty((count, 3))
+        own[:] = traj.sample(float(traj.duration))[0]  # held at its end
+        if moving.any():
+            own[moving] = [traj.sample(float(s))[0] for s in own_t[moving]]
+        return first_conflict(times, own, res, self.keep_apart_m), others
+
+    def keep_out(self, j: RovState, c: Conflict, start: NDArray[np.float64],
+                 goal: NDArray[np.float64]) -> Cylinder | None:
+        """A keep-out cylinder that routes around the conflict ``c`` with ``j`` (None: j is
+        moving; wait instead). Around its point when j holds still, around its helix when it
+        inspects; shrunk to leave ``start`` and ``goal`` outside."""
+        res = self.reservation(j)
+        margin = self.cfg.rrt.margin
+        keep = self.keep_apart_m
+        if c.t_s >= res.t_end:
+            cx, cy, reach = float(c.point[0]), float(c.point[1]), keep
+            z_top, z_bottom = float(c.point[2]) + keep, float(c.point[2]) - keep
+        elif j.mode == INSPECT and j.helix is not None and isinstance(j.current_action,
+                                                                       InspectNet):
+            cage = self.sc.cage_by_id[j.current_action.target]
+            cx, cy, reach = cage.x, cage.y, float(j.current_action.distance) + keep
+            z_top, z_bottom = cage.net_top + keep, cage.net_bottom - keep
+        else:
+            return None
+        centre = np.array([cx, cy])
+        room = min(np.linalg.norm(start[:2] - centre), np.linalg.norm(goal[:2] - centre))
+        radius = min(reach, room - 0.05) - margin
+        if radius <= 0.05:
+            return None
+        return Cylinder(cx, cy, radius, z_top, z_bottom)
+
+    def wait(self, r: RovState, t: float, seconds: float, reason: str,
+             other: str | None = None) -> None:
+        """Hold r still at its reference end for ``seconds`` s before trying its current action
+        again (mode :data:`WAIT`)."""
+        if r.wait_since is None:
+            r.wait_since = t
+        r.mode = WAIT
+        r.seg_start = t
+        r.seg_end = t + seconds
+        self.tasks[r.i].set_trajectory(HoldTrajectory(tuple(r.end_pos), r.end_yaw), t)
+        self.event(t, r.id, "separation_wait", reason=reason, other=other, wait_s=seconds,
+                   target=None if r.current_action is None else r.current_action.target)
+
+    def wait_for(self, r: RovState, traj: Trajectory, t: float, c: Conflict,
+                 j: RovState) -> float:
+        """How long r should wait before ``traj`` to clear the moving ``j``, s: the shortest
+        of 1, 2, 4, ... s that clears it, else until j's motion ends."""
+        end = self.reservation(j).t_end
+        delay = 1.0
+        while t + delay < end:
+            c2, others = self.conflict_of(r, traj, t, start_delay=delay)
+            if c2 is None or others[c2.index] is not j:
+                return delay
+            delay *= 2.0
+        return max(end - t + SEPARATION_SAMPLE_S, 1.0)
+
+    def waited_too_long(self, r: RovState, t: float, c: Conflict, other: RovState) -> bool:
+        """True (and an event) when r has waited :data:`MAX_SEPARATION_WAIT_S` for its action."""
+        if r.wait_since is None or t - r.wait_since < MAX_SEPARATION_WAIT_S:
+            return False
+        self.event(t, r.id, "separation_wait_timeout", other=other.id, waited_s=t - r.wait_since,
+                   distance_m=c.distance_m, at_s=c.t_s)
+        return True
 
     def sequence_step(self, t: float) -> None:
         """End the segments whose time has come (in ROV order) and note when the next ends."""
@@ -185,6 +373,7 @@ class Sequencing:
             return
         a = r.actions[r.cursor]
         self.changed = True
+        r.wait_since = None
         r.current_action = a
         r.executed.append(a)
         r.docked = False
@@ -204,33 +393,102 @@ class Sequencing:
         self.tasks[r.i].set_trajectory(HoldTrajectory(tuple(r.end_pos), r.end_yaw), t)
         self.event(t, r.id, "done", station=r.final_station, docked=r.docked)
 
+    def move_goal(self, r: RovState, a: MoveTo,
+                  start: NDArray[np.float64]) -> tuple[NDArray[np.float64], tuple[str, str, int]]:
+        """Where ``a`` takes r: the plan's point, or for a docking its slot (the plan's point
+        for the station's own slot) or a holding point; and the booking ``(station, kind,
+        index)`` (kind ``"none"``: not a station)."""
+        if not a.is_docking or a.target not in self.slot_book.stations:
+            return np.array(a.point, dtype=float), ("", "none", -1)
+        avoid = [self.reservation(j).points[-1] for j in self.rovs
+                 if j is not r and j.mode in (DONE, HOLD, WAIT, IDLE)]
+        point, kind, index = self.slot_book.choose(r.id, a.target, start, avoid,
+                                                   self.keep_apart_m)
+        if kind == "slot" and index == 0:
+            point = np.array(a.point, dtype=float)
+        return point, (a.target, kind, index)
+
     def start_move(self, r: RovState, a: MoveTo, t: float) -> None:
         """Start ``move_to`` ``a`` at ``t`` (s): an RRT* path from r's reference end, timed, after a
-        turn in place; a blocked path replans (or fails the mission after too many)."""
-        goal = np.array(a.point, dtype=float)
+        turn in place, clear of the other ROVs (re-routed or waited for, see the module doc); a
+        blocked path replans (or fails the mission after too many)."""
         start = r.end_pos.copy()
         start[2] = min(start[2], 0.0)
-        child = self.path_rng.spawn(1)[0]
-        try:
-            path: Path = plan_path(start, goal, self.obstacles, self.bounds, child, self.cfg.rrt)
-        except PlanningError as err:
-            self.event(t, r.id, "blocked_path", target=a.target, error=str(err))
-            r.executed.pop()
-            r.mode = IDLE
-            r.seg_end = math.inf
-            self.tasks[r.i].set_trajectory(HoldTrajectory(tuple(r.end_pos), r.end_yaw), t)
-            r.cursor -= 1
-            r.blocked += 1
-            if r.blocked > self.cfg.max_blocked_replans:
-                self.failure = (f"{r.id}: no path to {a.target} after {r.blocked - 1} replan(s) "
-                                f"(RRT*: {err})")
-                self.event(t, r.id, "replan_failed", reason="blocked_path", error=self.failure)
-                return
-            self.replan(t, "blocked_path", r)
+        goal, booking = self.move_goal(r, a, start)
+        if booking[1] != "slot" and r.queued and np.linalg.norm(goal - start) < 1e-6:
+            self.queue_step(r, a, t, goal)  # still no free slot
             return
-        except ValueError as err:
-            raise MissionError(f"{r.id}: move_to {a.target}: {err}") from err
-        r.blocked = 0
+        extra: list[Cylinder] = []
+        for attempt in range(1 + _REROUTES):
+            child = self.path_rng.spawn(1)[0]
+            try:
+                found = plan_path(start, goal, self.obstacles + tuple(extra), self.bounds, child,
+                                  self.cfg.rrt)
+            except PlanningError as err:
+                if attempt == 0:
+                    self.on_blocked_path(r, a, t, err)
+                    return
+                found = None  # no way around: wait, as for a conflict
+            except ValueError as err:
+                if attempt == 0:
+                    raise MissionError(f"{r.id}: move_to {a.target}: {err}") from err
+                found = None
+            if found is not None:
+                path = found
+                leg, traj = self.transit(r, a, start, goal, found)
+                c, others = self.conflict_of(r, traj, t)
+                if c is None:
+                    break
+                other = others[c.index]
+            if self.waited_too_long(r, t, c, other):
+                break  # go on with the last path
+            cyl = self.keep_out(other, c, start, goal) if found is not None else None
+            if cyl is None or attempt == _REROUTES:
+                moving = c.t_s < self.reservation(other).t_end and other.mode != INSPECT
+                delay = self.wait_for(r, traj, t, c, other) if moving else 5.0
+                self.wait(r, t, delay, "moving" if moving else "no_route", other.id)
+                return
+            extra.append(cyl)
+        self.commit_move(r, a, t, path, traj, leg, goal, booking)
+
+    def queue_step(self, r: RovState, a: MoveTo, t: float, at: NDArray[np.float64]) -> None:
+        """r waits at a holding point of a full station for a free slot; after
+        :data:`MAX_SEPARATION_WAIT_S` it docks where it is (event ``queue_timeout``)."""
+        if r.wait_since is None or t - r.wait_since < MAX_SEPARATION_WAIT_S:
+            self.wait(r, t, QUEUE_RECHECK_S, "queued")
+            return
+        self.event(t, r.id, "queue_timeout", station=a.target, waited_s=t - r.wait_since,
+                   point=[float(v) for v in at])
+        r.queued = False
+        r.wait_since = None
+        r.mode = MOVE  # arrived: the next sequencing step docks it here
+        r.goal = at.copy()
+        r.hold_since = None
+        r.seg_start = t
+        r.seg_end = t
+
+    def on_blocked_path(self, r: RovState, a: MoveTo, t: float, err: PlanningError) -> None:
+        """No RRT* path for ``a`` at ``t`` (s): r holds and replans (or the mission fails after
+        too many blocked paths in a row)."""
+        self.event(t, r.id, "blocked_path", target=a.target, error=str(err))
+        r.executed.pop()
+        r.mode = IDLE
+        r.seg_end = math.inf
+        r.wait_since = None
+        self.tasks[r.i].set_trajectory(HoldTrajectory(tuple(r.end_pos), r.end_yaw), t)
+        r.cursor -= 1
+        r.blocked += 1
+        if r.blocked > self.cfg.max_blocked_replans:
+            self.failure = (f"{r.id}: no path to {a.target} after {r.blocked - 1} replan(s) "
+                            f"(RRT*: {err})")
+            self.event(t, r.id, "replan_failed", reason="blocked_path", error=self.failure)
+            return
+        self.replan(t, "blocked_path", r)
+
+    def transit(self, r: RovState, a: MoveTo, start: NDArray[np.float64],
+                goal: NDArray[np.float64], path: Path) -> tuple[Any, Trajectory]:
+        """The timed leg along ``path`` (m) and the trajectory flown (a turn in place first
+        when the heading is off by more than 0.05 rad)."""
         final_yaw = None
         nxt = r.actions[r.cursor + 1] if r.cursor + 1 < len(r.actions) else None
         if isinstance(nxt, InspectNet) and nxt.target == a.target:
@@ -247,6 +505,23 @@ class Sequencing:
                 TurnInPlace(start, r.end_yaw, leg.sample(0.0)[2], turn / self.cfg.turn_rate),
                 leg,
             ])
+        return leg, traj
+
+    def commit_move(self, r: RovState, a: MoveTo, t: float, path: Path, traj: Trajectory,
+                    leg: Any, goal: NDArray[np.float64], booking: tuple[str, str, int]) -> None:
+        """Fly ``traj`` from ``t`` (s): book the slot (or release r's), record the path."""
+        station, kind, index = booking
+        if kind == "none":
+            self.slot_book.release(r.id)
+        else:
+            self.slot_book.book(r.id, station, kind, index)
+            if index != 0 or kind != "slot":
+                self.event(t, r.id, "slot", station=station, slot_kind=kind, index=index,
+                           point=[float(v) for v in goal])
+        r.queued = kind == "hold" or (a.is_docking and kind == "none"
+                                      and a.target in self.slot_book.stations)
+        r.blocked = 0
+        r.wait_since = None
         self.paths.append(PathRecord(r.id, a.target, t, np.array(path.raw_waypoints),
                                      np.array(path.waypoints)))
         self.event(t, r.id, "path", target=a.target, length_m=self.paths[-1].length_m,
@@ -284,6 +559,14 @@ class Sequencing:
                 final_yaw=helix.start_yaw, initial_yaw=r.end_yaw))
         parts.append(helix)
         traj: Trajectory = parts[0] if len(parts) == 1 else SequenceTrajectory(parts)
+        c, others = self.conflict_of(r, traj, t)
+        if c is not None and not self.waited_too_long(r, t, c, others[c.index]):
+            other = others[c.index]
+            moving = c.t_s < self.reservation(other).t_end
+            delay = self.wait_for(r, traj, t, c, other) if moving else 5.0
+            self.wait(r, t, delay, "moving" if moving else "in_the_way", other.id)
+            return
+        r.wait_since = None
         self.tasks[r.i].set_trajectory(traj, t)
         r.mode = INSPECT
         r.helix = helix
@@ -295,6 +578,13 @@ class Sequencing:
 
     def on_segment_time(self, r: RovState, t: float) -> None:
         """Called once t >= r.seg_end: arrival checks and action completion."""
+        if r.mode == WAIT:  # try the current action again
+            a = r.current_action
+            if isinstance(a, MoveTo):
+                self.start_move(r, a, t)
+            elif isinstance(a, InspectNet):
+                self.start_inspect(r, a, t)
+            return
         if r.mode == INSPECT:
             a = r.current_action
             assert isinstance(a, InspectNet)
@@ -323,6 +613,9 @@ class Sequencing:
                 r.seg_end = t + 0.2  # check again in 0.2 s
                 return
             self.event(t, r.id, "arrival_timeout", target=a.target, distance_m=dist)
+        if r.queued:  # at a holding point: wait there for a free slot
+            self.wait(r, t, QUEUE_RECHECK_S, "queued")
+            return
         self.event(t, r.id, "action_end", index=len(r.executed) - 1, action=a.kind,
                    target=a.target, distance_m=dist)
         seg_len = self.paths[-1].length_m if self.paths else 0.0
