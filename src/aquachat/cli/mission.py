@@ -1,10 +1,15 @@
 """``aquachat simulate``, ``aquachat mission`` and ``aquachat rerun``: fly a plan in the simulator.
 
 Each writes a run folder (:mod:`aquachat.mission.records`) as the run goes, then the figures and
-the one-page report, and prints a summary. Exit codes: 0 the mission succeeded; 1 it ran but
-failed (a net touched, a cage not inspected, an ROV not docked, a replan that failed); 2 refused
-or bad input (unreadable scenario, plan or config, a plan the validator rejects, an instruction
-refused, an infeasible mission, a malformed ``--fault``).
+the one-page report, and prints a summary: per ROV how it ended (``docked at <station>`` or
+``stranded: <why>``), the failure, and on stderr the warnings (a ``--fault`` outside the
+mission's span). Exit codes: 0 the mission succeeded; 1 it ran but failed and every ROV ended at a
+station (a net touched, a cage not inspected, a replan that failed: the failsafe brought them
+home); 2 refused or bad input (unreadable scenario, plan or config, a plan the validator rejects,
+an instruction refused, an infeasible mission, a malformed ``--fault``); 3 internal error;
+:data:`EXIT_STRANDED` (4) it ran, failed and at least one ROV is stranded (not at a station:
+it cannot move, its battery is empty, its simulation diverged, or it was still out at the time
+limit).
 
 Thin layers over :func:`aquachat.api.simulate`, :func:`aquachat.api.plan` and
 :func:`aquachat.api.rerun`.
@@ -41,7 +46,21 @@ if TYPE_CHECKING:
     from aquachat.mission.config import RunConfig
     from aquachat.world.models import Scenario
 
-__all__ = ["default_run_dir", "mission_cmd", "register", "rerun_cmd", "simulate_cmd"]
+__all__ = [
+    "EXIT_FAILED",
+    "EXIT_STRANDED",
+    "default_run_dir",
+    "exit_code",
+    "mission_cmd",
+    "register",
+    "rerun_cmd",
+    "simulate_cmd",
+]
+
+EXIT_FAILED: int = 1
+"""Exit status of a mission that ran and failed with every ROV at a station."""
+EXIT_STRANDED: int = 4
+"""Exit status of a mission that ran and failed with at least one ROV stranded."""
 
 FaultOpt = Annotated[
     list[str] | None,
@@ -113,16 +132,27 @@ def _run_settings(world: Scenario, config_file: Path | None, quick: bool, seed: 
     return replace(settings, seed=settings.seed if seed is None else seed, faults=checked)
 
 
+def exit_code(run: MissionRun) -> int:
+    """0 when the mission succeeded, :data:`EXIT_STRANDED` when an ROV is stranded, else
+    :data:`EXIT_FAILED`."""
+    if run.success:
+        return 0
+    return EXIT_STRANDED if run.result.stranded else EXIT_FAILED
+
+
 def _print_summary(run: MissionRun, run_dir: Path, notes: list[str]) -> None:
+    from rich.markup import escape
+
     result = run.result
     table = Table(title=f"{result.scenario.id}: mission "
                   + ("[green]succeeded[/]" if result.success else "[red]failed[/]"))
-    for col in ("ROV", "cages inspected", "final station", "docked", "energy (Wh)",
-                "battery end (%)", "min clearance (m)"):
+    for col in ("ROV", "cages inspected", "status", "energy (Wh)", "battery end (%)",
+                "min clearance (m)"):
         table.add_column(col, overflow="fold")
     for rov, o in result.rovs.items():
-        table.add_row(rov, ", ".join(o.cages_inspected) or "-", o.final_station or "-",
-                      "yes" if o.docked else "no", f"{o.energy_wh:.1f}",
+        status = escape(o.status_text()) + (" (failsafe)" if o.failsafe and o.docked else "")
+        table.add_row(rov, ", ".join(o.cages_inspected) or "-",
+                      status if o.docked else f"[red]{status}[/]", f"{o.energy_wh:.1f}",
                       f"{o.battery_end_pct:.1f}", f"{o.min_clearance_m:.3f}")
     out.print(table)
     out.print(
@@ -131,7 +161,12 @@ def _print_summary(run: MissionRun, run_dir: Path, notes: list[str]) -> None:
         f"{len(result.events_of('fault_detected'))} fault detection(s)"
     )
     if result.failure:
-        out.print(f"[red]failure:[/] {result.failure}", markup=True)
+        out.print(f"[red]failure:[/] {escape(result.failure)}", markup=True)
+    for rov, why in result.stranded.items():
+        out.print(f"{rov} stranded: {why}", markup=False, highlight=False, soft_wrap=True)
+    if result.failsafe is not None:
+        out.print(f"failsafe from t = {result.failsafe['t_s']:.2f} s: every ROV that could move "
+                  "was brought to a station")
     for n in notes:
         out.print(f"note: {n}")
     out.print(f"run folder: {run_dir}")
@@ -153,6 +188,8 @@ def _execute(run: RunFn, run_dir: Path, figures: bool) -> MissionRun:
 
             flown = run(progress, run_dir)
         saved = flown.save(run_dir, figures=figures)
+    for w in flown.result.warnings:
+        err.print(f"warning: {w}", markup=False, highlight=False)
     notes = list(saved.notes)
     if not figures:
         notes.append("figures and report skipped (--no-figures)")
@@ -191,7 +228,7 @@ def simulate_cmd(
                             progress=progress, out=run_dir)
 
     flown = _execute(run, out_dir or default_run_dir(world.id), figures)
-    raise typer.Exit(0 if flown.success else 1)
+    raise typer.Exit(exit_code(flown))
 
 
 def mission_cmd(
@@ -259,7 +296,7 @@ def mission_cmd(
                             progress=progress, out=run_dir)
 
     flown = _execute(run, out_dir or default_run_dir(world.id), figures)
-    raise typer.Exit(0 if flown.success else 1)
+    raise typer.Exit(exit_code(flown))
 
 
 def rerun_cmd(
@@ -295,7 +332,7 @@ def rerun_cmd(
                      f"{', '.join(diffs[:12])}{' ...' if len(diffs) > 12 else ''}")
     for n in notes:
         out.print(f"note: {n}")
-    raise typer.Exit(0 if flown.success else 1)
+    raise typer.Exit(exit_code(flown))
 
 
 def register(app: typer.Typer) -> None:

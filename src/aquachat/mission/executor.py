@@ -100,7 +100,8 @@ from aquachat.guidance.geometry import Bounds, obstacles_from_scenario, point_cl
 from aquachat.guidance.trajectory import HoldTrajectory
 from aquachat.mission.battery import BLUEROV2_PACK, HOTEL_LOAD_W, BatteryModel, BatteryPack
 from aquachat.mission.config import PATH_MARGIN_M, MissionConfig
-from aquachat.mission.fault_handling import REFINE_STEP, FaultHandling
+from aquachat.mission.failsafe import Failsafe
+from aquachat.mission.fault_handling import REFINE_STEP, FaultHandling, fault_record
 from aquachat.mission.faults import FaultSpec, check_faults, scenario_faults
 from aquachat.mission.recording import PHASES, SampleBuffer, record_columns, sim_result
 from aquachat.mission.replan import (
@@ -123,7 +124,6 @@ from aquachat.mission.results import (
     mission_summary,
     result_metrics,
 )
-from aquachat.mission.separation import SeparationMonitor
 from aquachat.mission.sequencing import (
     DONE,
     HOLD,
@@ -191,7 +191,7 @@ def _pack(cfg: MissionConfig) -> BatteryPack:
     return BatteryPack(nominal_voltage_v=volts, capacity_ah=cfg.battery_capacity_wh / volts)
 
 
-class _Executor(Sequencing, FaultHandling):
+class _Executor(Sequencing, FaultHandling, Failsafe):
     """The run (internal); see :func:`run_mission`.
 
     Set-up, replanning and the per-step loop (:meth:`run`); the action sequencing and the fault
@@ -227,7 +227,8 @@ class _Executor(Sequencing, FaultHandling):
         self.events: list[MissionEvent] = []
         self.paths: list[PathRecord] = []
         self.replans: list[ReplanRecord] = []
-        self.failure: str | None = None
+        self.failure = None  # the first failure (Failsafe.failure)
+        self._init_failsafe()
         self.n = len(scenario.rovs)
         self.thr = ThrusterParams()
         kmats = np.stack([r.K for r in scenario.rovs])
@@ -243,6 +244,8 @@ class _Executor(Sequencing, FaultHandling):
             (estimate_duration(scenario, r.end_pos, r.actions, cfg) for r in self.rovs),
             default=0.0,
         )
+        self.plan_end_estimate_s = self.total_estimate
+        self.warnings = self.fault_warnings()
 
     def _init_health(self, faults: Sequence[FaultSpec]) -> None:
         """Known (scenario-declared) and injected faults; the plant and estimate models."""
@@ -332,9 +335,7 @@ class _Executor(Sequencing, FaultHandling):
         self.next_seg_t = -math.inf
         flush_rows = max(1, int(round(cfg.record_flush_s / (cfg.dt * cfg.record_every))))
         self.samples = SampleBuffer(self.sc.rov_ids, flush_rows, self.recorder)
-        self.separation = SeparationMonitor(self.sc.rov_ids, cfg.min_separation_m)
         self._build_lanes()
-        self.init_slots()
 
     # ------------------------------------------------------------------ events / helpers
     def event(self, t: float, rov: str | None, kind: str, **data: Any) -> None:
@@ -368,14 +369,16 @@ class _Executor(Sequencing, FaultHandling):
             if not isinstance(new_plan, Plan):
                 raise ReplanError(f"the replanner returned {type(new_plan).__name__}, not a Plan")
             validate_replan(new_plan, state)
-        except Exception as err:  # any planner failure ends the mission cleanly, recorded
+        except Exception as err:  # any planner failure: the failsafe brings every ROV home
             self.event(t, trigger.id, "replan_failed", reason=reason, error=str(err))
-            self.failure = f"replanning at t = {t:.2f} s ({reason}) failed: {err}"
+            self.fail(t, f"replanning at t = {t:.2f} s ({reason}) failed: {err}", trigger.id)
             return
         self.replans.append(ReplanRecord(float(t), reason, trigger.id, state, new_plan))
         self.event(t, trigger.id, "replan", reason=reason,
                    plan={k: [a.kind + ":" + a.target for a in v.actions]
-                         for k, v in new_plan.items()})
+                         for k, v in new_plan.items()},
+                   incapable=[r for r in state.scenario.rov_ids
+                              if r not in state.stranded and not state.capable(r)])
         self._install_plan(t, new_plan, state, finishing, gen)
 
     def _freeze_state(self, t: float, reason: str,
@@ -390,8 +393,10 @@ class _Executor(Sequencing, FaultHandling):
         docked_at: dict[str, str] = {}
         finishing: set[int] = set()
         for r in self.rovs:
-            health[r.id] = tuple(float(v) for v in self.est_health[r.i])
-            cap = self.capable(r.i)
+            # a stranded ROV counts as having lost every thruster: the replanner gives it no work
+            health[r.id] = (tuple(float(v) for v in self.est_health[r.i])
+                            if r.i not in self.stranded else (0.0,) * N_THRUSTERS)
+            cap = self.capable(r.i) and r.i not in self.stranded
             bat = r.plan_battery
             if r.mode == INSPECT and cap:
                 a = r.current_action
@@ -414,6 +419,7 @@ class _Executor(Sequencing, FaultHandling):
             scenario=self.sc, intent=self.intent, t_s=float(t), reason=reason,
             trigger_rov=trigger.id, positions=positions, batteries=batteries, health=health,
             cages_done=tuple(done), cages_in_progress=in_progress, docked_at=docked_at,
+            stranded={self.rovs[i].id: why for i, why in self.stranded.items()},
         )
         return state, finishing
 
@@ -425,7 +431,10 @@ class _Executor(Sequencing, FaultHandling):
         for r in self.rovs:
             if self.generation != gen or self.failure is not None:
                 return  # a nested replan (a blocked path while installing) superseded this one
+            if r.i in self.stranded:
+                continue  # stays where it is
             acts = list(new_plan[r.id].actions) if r.id in new_plan.rovs else []
+            self.undock_checked(r)
             if r.i in finishing:
                 r.pending = acts
                 continue
@@ -442,7 +451,7 @@ class _Executor(Sequencing, FaultHandling):
             r.end_pos[2] = min(r.end_pos[2], 0.0)
             r.end_yaw = yaw
             if r.id in docked_at:
-                r.end_pos = self.docked_point(r, docked_at[r.id])
+                r.end_pos = np.array(self.sc.station_by_id[docked_at[r.id]].position)
             r.actions = acts
             r.cursor = -1
             r.pending = None
@@ -479,21 +488,17 @@ class _Executor(Sequencing, FaultHandling):
                 self.changed = False
                 self._update_parking()
             ended = self._ended(k, t, changed, max_steps)
-            crossed = self.separation.step(self.phys.eta, t)
-            if crossed:
-                self._separation_changed(t, crossed)
             self._control(t)
             if k % rec_every == 0 or ended:
                 self._drain_batteries()
                 self._record(t)
+                self.safety_check(t)
             if ended:
                 break
             if progress is not None and k % progress_every == 0:
                 progress(t, max(self.total_estimate, t))
-            diverged = self._advance_plant()
+            self._advance_plant()
             k += 1
-            if diverged:
-                break
         self.samples.flush()
         sim_time = k * dt
         wall = time.perf_counter() - wall0
@@ -510,15 +515,6 @@ class _Executor(Sequencing, FaultHandling):
                 self.next_action(r, 0.0)
         self.changed = True
 
-    def _separation_changed(self, t: float,
-                            crossed: list[tuple[tuple[str, str], bool, float]]) -> None:
-        """Log the pairs that crossed ``min_separation_m`` at ``t`` (s) (events
-        ``separation_violation`` and ``separation_restored``)."""
-        for (a, b), entered, dist in crossed:
-            kind = "separation_violation" if entered else "separation_restored"
-            self.event(t, None, kind, pair=[a, b], distance_m=dist,
-                       limit_m=self.cfg.min_separation_m)
-
     def _update_parking(self) -> None:
         """Park the ROVs docked at their final station (``park_when_done``): state frozen, no
         thrust, no control or detection; un-park those given new work."""
@@ -526,7 +522,7 @@ class _Executor(Sequencing, FaultHandling):
         parked = self.parked
         park = self.cfg.park_when_done
         for r in self.rovs:
-            p = r.mode == DONE and r.docked and park
+            p = (r.mode == DONE and r.docked and park) or r.i in self.stranded
             if p and not parked[r.i]:
                 self.park_eta[r.i] = phys.eta[r.i]
                 phys.nu[r.i] = 0.0
@@ -537,14 +533,22 @@ class _Executor(Sequencing, FaultHandling):
         self._build_lanes()
 
     def _ended(self, k: int, t: float, changed: bool, max_steps: int) -> bool:
-        """The mission ends at step ``k``: a failure, every ROV done, or the time limit."""
-        if self.failure is not None:
-            return True
-        if changed and all(r.mode == DONE for r in self.rovs):
+        """The mission ends at step ``k``: every ROV done (docked or stranded), or the time
+        limit (ROVs still out are stranded). A failure (set anywhere) begins the failsafe,
+        which brings every ROV that can move to a station first."""
+        if self.failure is not None and not self.failsafe_active:
+            self.fail(t, self.failure)
+        if changed:
+            if self.failsafe_active:
+                self.failsafe_step(t)
+            for r, why in self.check_arrivals():
+                self.strand(r, t, why)
+        if (changed or self.changed) and all(r.mode == DONE for r in self.rovs):
             return True
         if k >= max_steps:
             self.failure = f"time limit {self.cfg.max_time_s:g} s reached"
             self.event(t, None, "time_limit", max_time_s=self.cfg.max_time_s)
+            self.strand_the_rest(t, f"time limit {self.cfg.max_time_s:g} s reached")
             return True
         return False
 
@@ -607,9 +611,9 @@ class _Executor(Sequencing, FaultHandling):
         samples.store(t, phys.eta, phys.nu, self.cmd, phys.thrust, self.true_health,
                       self.est_health, self.dem, self.ach)
 
-    def _advance_plant(self) -> bool:
-        """One plant step (current, degraded propellers, RK4), parked ROVs held, power summed;
-        True when the simulation diverged (the failure is set)."""
+    def _advance_plant(self) -> None:
+        """One plant step (current, degraded propellers, RK4), parked ROVs held, power summed; a
+        vehicle that diverged is stranded at its last recorded pose and the failsafe begins."""
         phys = self.phys
         cmd = self.cmd
         if self.use_current:
@@ -620,20 +624,17 @@ class _Executor(Sequencing, FaultHandling):
             self.prev_cmd[:] = cmd
         if self.degraded_true:
             cmd *= self.efficiency  # what degraded propellers deliver of their command
-        diverged = False
         try:
             phys.step(cmd, self.tau_d)
-        except SimulationDivergedError as err:
-            self.failure = f"simulation diverged: {err}"
+        except SimulationDivergedError as err:  # the diverged vehicle is stranded, the rest home
             self.event(phys.time, None, "diverged", error=str(err))
-            diverged = True
+            self.on_divergence(phys.time, err)
         for i in self.parked_idx:
             phys.eta[i] = self.park_eta[i]
             phys.nu[i] = 0.0
             phys.thrust[i] = 0.0
         _add_thruster_power(phys.thrust, self.power_acc)
         self.since_power += 1
-        return diverged
 
     # ------------------------------------------------------------------ result
     def result(self, buf: NDArray[np.float64], sim_time: float, wall: float) -> MissionResult:
@@ -650,30 +651,35 @@ class _Executor(Sequencing, FaultHandling):
             )
             dist = float(np.linalg.norm(np.diff(sim.position, axis=0), axis=1).sum())
             bat = self.batteries[r.i]
+            stranded = self.stranded.get(r.i)
             outcomes[r.id] = RovOutcome(
                 rov=r.id,
                 cages_inspected=tuple(r.cages_done),
                 executed=tuple(r.executed),
                 final_station=r.final_station,
-                docked=r.mode == DONE and (r.docked or not r.executed),
+                docked=stranded is None and r.mode == DONE and (r.docked or not r.executed),
                 energy_wh=float(bat.energy_used_wh),
                 battery_end_pct=float(bat.soc_pct),
                 min_clearance_m=clearance,
                 distance_m=dist,
                 trace=trace,
+                status="stranded" if stranded is not None else "docked",
+                reason=stranded,
+                failsafe=r.i in self.homing,
             )
         final_plan = Plan({r.id: RovPlan(tuple(r.executed)) for r in self.rovs})
-        separation = self.separation.report()
         failure = self.failure
         if failure is None:
             missing = [c for c in self.intent.cages
                        if c not in {x for o in outcomes.values() for x in o.cages_inspected}]
             undocked = [o.rov for o in outcomes.values() if not o.docked]
             touched = [o.rov for o in outcomes.values() if o.min_clearance_m <= 0.0]
+            stranded_rovs = [f"{o.rov} ({o.reason})" for o in outcomes.values()
+                             if o.status == "stranded"]
             if touched:
                 failure = f"net touched by {', '.join(touched)}"
-            elif not separation.ok:
-                failure = separation.describe()
+            elif stranded_rovs:
+                failure = f"stranded: {'; '.join(stranded_rovs)}"
             elif undocked:
                 failure = f"not docked: {', '.join(undocked)}"
             elif missing:
@@ -691,15 +697,20 @@ class _Executor(Sequencing, FaultHandling):
             sim_time_s=sim_time,
             wall_time_s=wall,
             intent=self.intent,
-            separation=separation,
+            warnings=tuple(self.warnings),
         )
         metrics = result_metrics(res)
         if failure is None and metrics.n_collisions:
             bad = [r.rov_id for r in metrics.rovs if r.collided]
             failure = f"closer to a net than the body radius: {', '.join(bad)}"
-        self.event(sim_time, None, "mission_end", success=failure is None, failure=failure)
+        self.event(sim_time, None, "mission_end", success=failure is None, failure=failure,
+                   rovs={o.rov: {"status": o.status, "station": o.final_station if o.docked
+                                 else None, "reason": o.reason} for o in outcomes.values()})
+        events = tuple(self.events)
+        record = fault_record(self.injected, scenario_faults(self.sc), events, self.cfg.max_time_s,
+                              self.plan_end_estimate_s, sim_time, self.warnings)
         return replace(res, metrics=metrics, success=failure is None, failure=failure,
-                       events=tuple(self.events))
+                       events=events, fault_record=record)
 
 
 def run_mission(

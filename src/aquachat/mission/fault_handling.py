@@ -8,11 +8,18 @@ one :class:`~aquachat.mission.detection.FaultDetector` per ROV) or, in the ``"kn
 ``known_fault_delay_s`` after the onset; it then allocates delivered thrust within ``d_est``
 times the T200 range and commands the ESC ``u / d_est`` (:meth:`FaultHandling._set_estimate`).
 :class:`FaultHandling` is a mixin of :class:`aquachat.mission.executor._Executor`.
+
+What happened to each fault is the run's ``faults.json`` (:func:`fault_record`, written by
+:class:`aquachat.mission.records.RunRecorder`): the schedule, when the plant got it, when and how
+the detector saw it, and the response. A fault scheduled at or after ``max_time_s``, or after the
+plan's estimated end, is warned about before the run starts (:meth:`FaultHandling.fault_warnings`)
+and recorded as ``not reached`` when the run ends before it.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -29,7 +36,7 @@ if TYPE_CHECKING:
     from aquachat.vehicle.physics import Physics
     from aquachat.vehicle.sim import TrackingTask
 
-__all__ = ["REFINE_STEP", "FaultHandling"]
+__all__ = ["REFINE_STEP", "FaultHandling", "fault_record"]
 
 REFINE_STEP: float = 0.02
 """Smallest change of a degraded thruster's estimated effectiveness the allocator adopts."""
@@ -87,6 +94,30 @@ class FaultHandling:
     # the executor's (declared for the type checker; the executor's methods take precedence)
     event: Any
     replan: Any
+
+    total_estimate: float
+
+    # ------------------------------------------------------------------ before the run
+    def fault_warnings(self) -> list[str]:
+        """Warnings (also ``fault_warning`` events at t = 0) for each injected fault outside
+        the mission's span: at or after ``max_time_s`` (never reached), or after the plan's
+        estimated end (``total_estimate``; reached only if the mission runs longer)."""
+        out: list[str] = []
+        limit = self.cfg.max_time_s
+        end = self.total_estimate
+        for f in self.injected:
+            if f.at_s >= limit:
+                msg = (f"fault {f.to_text()} is at or after the time limit max_time_s = "
+                       f"{limit:g} s: it will not be reached")
+            elif f.at_s > end:
+                msg = (f"fault {f.to_text()} is after the plan's estimated end (about "
+                       f"{end:.0f} s): it is reached only if the mission runs longer")
+            else:
+                continue
+            out.append(msg)
+            self.event(0.0, f.rov, "fault_warning", thruster=f.thruster, at_s=f.at_s,
+                       message=msg)
+        return out
 
     # ------------------------------------------------------------------ per step
     def inject_due(self, t: float) -> None:
@@ -196,3 +227,128 @@ class FaultHandling:
             return  # a docked ROV with nothing to do: the new health matters at the next replan
         self.replan(t, "fault", r)
 
+
+
+# ---------------------------------------------------------------------- the record
+def _fault_kind(health: float) -> str:
+    return "fail" if health == 0.0 else "degrade"
+
+
+def _response(f_rov: str, t_det: float, events: Sequence[Any]) -> dict[str, Any]:
+    """What the executor did about a detection of ``f_rov`` at ``t_det`` (s): the events at that
+    instant (``replan`` / ``replan_failed`` it triggered, a failsafe already running)."""
+    same = [e for e in events if abs(e.t - t_det) <= 1e-9]
+    for e in same:
+        if e.kind == "replan" and e.rov == f_rov:
+            plan = e.data.get("plan", {}).get(f_rov, [])
+            if f_rov in e.data.get("incapable", ()):
+                station = plan[0].split(":", 1)[1] if plan else None
+                return {"kind": "forced_dock", "t_s": e.t, "station": station,
+                        "detail": "no 4-DOF control (rule 6): replanned to dock at once"}
+            return {"kind": "replan", "t_s": e.t, "plan": list(plan),
+                    "detail": "replanned the remaining work"}
+        if e.kind == "replan_failed" and e.rov == f_rov:
+            return {"kind": "failsafe", "t_s": e.t, "detail": f"replan failed: "
+                    f"{e.data.get('error')}; every ROV brought to a station"}
+    earlier = [e for e in events if e.kind == "failsafe" and e.t <= t_det + 1e-9]
+    if earlier:
+        return {"kind": "none", "t_s": None,
+                "detail": f"the failsafe was already bringing every ROV home "
+                          f"(since t = {earlier[0].t:.2f} s)"}
+    return {"kind": "none", "t_s": None,
+            "detail": "the ROV was docked with nothing left to do"}
+
+
+def fault_record(
+    schedule: Sequence[FaultSpec],
+    declared: Sequence[FaultSpec],
+    events: Sequence[Any],
+    max_time_s: float,
+    plan_end_estimate_s: float,
+    sim_time_s: float,
+    warnings: Sequence[str] = (),
+) -> dict[str, Any]:
+    """The ``faults.json`` content of a run (a pure function of its schedule and events).
+
+    Parameters
+    ----------
+    schedule : sequence of FaultSpec
+        Faults injected during the run (by onset).
+    declared : sequence of FaultSpec
+        Faults the scenario declares (known from t = 0).
+    events : sequence of MissionEvent
+        The run's events (``fault_injected``, ``fault_detected``, ``replan``,
+        ``replan_failed``, ``failsafe``, ``stranded``).
+    max_time_s, plan_end_estimate_s, sim_time_s : float
+        The time limit, the plan's estimated end and when the run ended, s.
+    warnings : sequence of str
+        The run's warnings.
+
+    Returns
+    -------
+    dict
+        ``schedule``: per fault ``rov``, ``thruster``, ``at_s``, ``kind`` (``fail`` /
+        ``degrade``), ``health``, ``status`` (``injected`` / ``not reached``) with
+        ``injected_at_s``, ``detection`` (``detected_at_s``, ``delay_s``, ``verdict``: the
+        detector's kind ``failed`` / ``degraded`` / ``known``, ``health_estimate``,
+        ``estimate_error``, ``verdict_correct``: failed when failed, degraded when degraded;
+        None when not detected) and ``response`` (``kind``: ``replan``, ``forced_dock``,
+        ``failsafe`` or ``none``, ``t_s``, ``detail``); ``declared``; ``unmatched_detections``
+        (detections of no scheduled fault: false alarms); ``failsafe`` (``t_s``, ``reason``)
+        or None; ``stranded`` (ROV -> reason); the times and ``warnings``.
+    """
+    injected = [e for e in events if e.kind == "fault_injected"]
+    detected = [e for e in events if e.kind == "fault_detected"]
+    used_inj: set[int] = set()
+    used_det: set[int] = set()
+    rows: list[dict[str, Any]] = []
+    for f in schedule:
+        row: dict[str, Any] = {"rov": f.rov, "thruster": f.thruster, "at_s": f.at_s,
+                               "kind": _fault_kind(f.health), "health": f.health}
+        k_inj = next((k for k, e in enumerate(injected) if k not in used_inj and e.rov == f.rov
+                      and e.data.get("thruster") == f.thruster), None)
+        if k_inj is None:
+            why = ("at or after the time limit" if f.at_s >= max_time_s
+                   else f"after the run ended at {sim_time_s:.2f} s")
+            row.update(status="not reached", reason=why, injected_at_s=None, detection=None,
+                       response={"kind": "none", "t_s": None, "detail": "never injected"})
+            rows.append(row)
+            continue
+        used_inj.add(k_inj)
+        t_inj = injected[k_inj].t
+        row.update(status="injected", injected_at_s=t_inj)
+        k_det = next((k for k, e in enumerate(detected) if k not in used_det and e.rov == f.rov
+                      and e.data.get("thruster") == f.thruster and e.t >= t_inj - 1e-9), None)
+        if k_det is None:
+            row.update(detection=None, response={"kind": "none", "t_s": None,
+                                                 "detail": "not detected"})
+            rows.append(row)
+            continue
+        used_det.add(k_det)
+        d = detected[k_det]
+        est = float(d.data.get("health_estimate", math.nan))
+        verdict = str(d.data.get("detection"))
+        row["detection"] = {
+            "detected_at_s": d.t, "delay_s": d.t - t_inj, "verdict": verdict,
+            "health_estimate": est, "estimate_error": abs(est - f.health),
+            "verdict_correct": verdict == "known" or (verdict == "failed") == (f.health == 0.0),
+        }
+        row["response"] = _response(f.rov, d.t, events)
+        rows.append(row)
+    unmatched = [{"rov": e.rov, "thruster": e.data.get("thruster"), "t_s": e.t,
+                  "verdict": e.data.get("detection"),
+                  "health_estimate": e.data.get("health_estimate")}
+                 for k, e in enumerate(detected) if k not in used_det]
+    fs = next((e for e in events if e.kind == "failsafe"), None)
+    return {
+        "schedule": rows,
+        "declared": [{"rov": f.rov, "thruster": f.thruster, "kind": _fault_kind(f.health),
+                      "health": f.health} for f in declared],
+        "unmatched_detections": unmatched,
+        "failsafe": None if fs is None else {"t_s": fs.t, "reason": fs.data.get("reason")},
+        "stranded": {e.rov: e.data.get("reason") for e in events if e.kind == "stranded"},
+        "max_time_s": max_time_s,
+        "plan_end_estimate_s": plan_end_estimate_s,
+        "sim_time_s": sim_time_s,
+        "warnings": list(warnings),
+    }

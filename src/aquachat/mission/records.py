@@ -19,6 +19,14 @@ Layout
                          so every visible part is complete
       summary.json       {"complete": false, ...} from the start (rewritten after every part),
                          {"complete": true, ...} from close(); always written atomically
+      faults.json        the fault record (aquachat.mission.fault_handling.fault_record):
+                         every scheduled fault (rov, thruster, at_s, kind fail/degrade,
+                         health), its status (injected / not reached), detection (time, delay,
+                         the detector's verdict) and the response (replan, forced_dock,
+                         failsafe, none), the scenario's declared faults, false alarms, the
+                         failsafe and the stranded ROVs; written at the start from config.yaml's
+                         faults ("complete": false, every fault "pending") and at close() from
+                         the summary's "faults" entry ("complete": true); always atomically
 
 A run that is killed keeps scenario.yaml, plan.json, config.yaml, every event written so far (a
 torn last line is skipped by the reader), every complete part, and a provisional summary.json.
@@ -160,6 +168,7 @@ _EVENTS = "events.jsonl"
 _SCENARIO = "scenario.yaml"
 _PLAN = "plan.json"
 _CONFIG = "config.yaml"
+_FAULTS = "faults.json"
 _TS = "timeseries"
 
 
@@ -315,6 +324,7 @@ class RunRecorder:
             _atomic_write(self.run_dir / _CONFIG, text.encode(), self.durable)
         self._events = open(self.run_dir / _EVENTS, "a", encoding="utf-8")
         self._write_summary({})
+        self._write_faults(_pending_faults(config_doc), complete=False)
 
     # ------------------------------------------------------------------ helpers
     @staticmethod
@@ -371,6 +381,11 @@ class RunRecorder:
         doc.update(to_json_value(dict(extra)))
         doc["complete"] = complete
         _atomic_write(self.run_dir / _SUMMARY, (_dumps(doc, 2) + "\n").encode(), self.durable)
+
+    def _write_faults(self, record: Mapping[str, Any], complete: bool) -> None:
+        doc = dict(to_json_value(dict(record)))
+        doc["complete"] = complete
+        _atomic_write(self.run_dir / _FAULTS, (_dumps(doc, 2) + "\n").encode(), self.durable)
 
     # ------------------------------------------------------------------ events
     def event(self, t: float, rov: str | None, kind: str, **data: Any) -> None:
@@ -554,6 +569,9 @@ class RunRecorder:
         doc.setdefault("wall_time_s", self.wall_time_s)
         doc["finished_utc"] = _utc_now()
         self._events.close()
+        faults = doc.get("faults")
+        if isinstance(faults, Mapping):
+            self._write_faults(faults, complete=True)
         self._write_summary(doc, complete=True)
         self._closed = True
 
@@ -586,6 +604,31 @@ class RunRecorder:
     ) -> None:
         if not self._closed:
             self.abort(exc if exc is not None else "left the recorder without close()")
+
+
+def _pending_faults(config_doc: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The provisional ``faults.json`` of a run that has not ended: the schedule of its
+    ``config.yaml`` (mappings ``rov``, ``thruster``, ``at_s``, ``health`` or grammar strings),
+    every fault ``pending``."""
+    from aquachat.mission.faults import FaultSpecError, parse_fault
+
+    rows: list[dict[str, Any]] = []
+    items = [] if config_doc is None else config_doc.get("faults") or []
+    for item in items if isinstance(items, list) else []:
+        if isinstance(item, str):
+            try:
+                f = parse_fault(item)
+            except FaultSpecError:
+                continue
+            item = {"rov": f.rov, "thruster": f.thruster, "at_s": f.at_s, "health": f.health}
+        if not isinstance(item, Mapping):
+            continue
+        health = item.get("health", 0.0)
+        rows.append({"rov": item.get("rov"), "thruster": item.get("thruster"),
+                     "at_s": item.get("at_s"),
+                     "kind": "fail" if health == 0.0 else "degrade", "health": health,
+                     "status": "pending"})
+    return {"schedule": rows}
 
 
 # ---------------------------------------------------------------------- reading

@@ -85,6 +85,9 @@ class MissionState:
         ROV id -> cage whose helix it finishes before the new plan starts.
     docked_at : dict
         ROV id -> station id where it sits docked (its plan may stay empty).
+    stranded : dict
+        ROV id -> why it is stranded (:mod:`aquachat.mission.failsafe`): it stays where it is
+        whatever the plan says; its ``health`` is all zero, so a replanner gives it no work.
     """
 
     scenario: Scenario
@@ -98,6 +101,7 @@ class MissionState:
     cages_done: tuple[str, ...] = ()
     cages_in_progress: Mapping[str, str] = field(default_factory=dict)
     docked_at: Mapping[str, str] = field(default_factory=dict)
+    stranded: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for name in ("positions", "batteries", "health"):

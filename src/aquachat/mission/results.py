@@ -22,7 +22,6 @@ from aquachat.mission.battery import BatteryComparison, compare_battery
 from aquachat.mission.coverage import NetCoverage
 from aquachat.mission.metrics import MissionMetrics, rov_metrics
 from aquachat.mission.replan import MissionState
-from aquachat.mission.separation import SeparationReport
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.plan import Action, MoveTo, Plan
 from aquachat.planning.rollout import rollout
@@ -71,8 +70,12 @@ class MissionEvent:
         ``action_start``, ``action_end``, ``docked``, ``recharged``, ``done``,
         ``fault_injected``, ``fault_detected``, ``replan``, ``replan_failed``, ``aborted``,
         ``arrival_timeout``, ``blocked_path``, ``battery_below_plan``, ``diverged``,
-        ``time_limit``, ``mission_end``, ``path`` (an RRT* path: ``raw`` and ``shortened``
-        waypoint lists, m, and their lengths), ``start``.
+        ``time_limit``, ``mission_end`` (with each ROV's status), ``path`` (an RRT* path:
+        ``raw`` and ``shortened`` waypoint lists, m, and their lengths), ``start``,
+        ``fault_warning`` (a fault outside the mission's span), ``collision`` (a net or another
+        ROV touched), ``failsafe`` (the mission failed: every ROV is brought to a station),
+        ``failsafe_dock`` (the station the failsafe sends an ROV to), ``stranded`` (an ROV
+        left where it is, with ``reason``); see :mod:`aquachat.mission.failsafe`.
     data : dict
         Details (JSON-ready).
     """
@@ -170,7 +173,8 @@ class RovOutcome:
     final_station : str or None
         Station it docked at last (None if it never docked).
     docked : bool
-        It ended docked at the final station of its (last) plan, or had nothing to do.
+        It ended docked at the final station of its (last) plan, or had nothing to do (and is
+        not stranded).
     energy_wh : float
         Energy drawn from its pack (thrusters + hotel load), Wh.
     battery_end_pct : float
@@ -180,6 +184,13 @@ class RovOutcome:
     distance_m : float
         Distance travelled (recorded positions), m.
     trace : RovTrace
+    status : {"docked", "stranded"}
+        How it ended: at a station, or left where it is (:mod:`aquachat.mission.failsafe`).
+    reason : str or None
+        Why it is stranded, e.g. ``no thrust in heave after T5,T6 failed``, ``battery empty
+        40 m from docking_station_2``, ``diverged at t = 52.30 s: ...`` (None when docked).
+    failsafe : bool
+        The failsafe sent it to its station (the mission had failed).
     """
 
     rov: str
@@ -192,6 +203,15 @@ class RovOutcome:
     min_clearance_m: float
     distance_m: float
     trace: RovTrace
+    status: str = "docked"
+    reason: str | None = None
+    failsafe: bool = False
+
+    def status_text(self) -> str:
+        """``docked at docking_station_1`` or ``stranded: <reason>``."""
+        if self.status == "stranded":
+            return f"stranded: {self.reason}"
+        return f"docked at {self.final_station}" if self.final_station else "docked (start)"
 
 
 @dataclass(frozen=True, eq=False)
@@ -218,6 +238,12 @@ class MissionResult:
     sim_time_s, wall_time_s : float
     metrics : MissionMetrics or None
         Per-ROV and mission metrics (set once the run has ended).
+    warnings : tuple of str
+        Things the operator should know that did not stop the run (a fault scheduled outside
+        the mission's span).
+    fault_record : dict or None
+        The run's ``faults.json`` content (:func:`aquachat.mission.fault_handling.fault_record`):
+        every scheduled fault with its detection and the response.
     """
 
     scenario: Scenario
@@ -233,7 +259,8 @@ class MissionResult:
     wall_time_s: float
     intent: MissionIntent | None = None
     metrics: MissionMetrics | None = None
-    separation: SeparationReport | None = None
+    warnings: tuple[str, ...] = ()
+    fault_record: Mapping[str, Any] | None = None
 
     @property
     def real_time_factor(self) -> float:
@@ -244,6 +271,17 @@ class MissionResult:
     def cages_inspected(self) -> tuple[str, ...]:
         """All cages inspected, ROV by ROV in world order."""
         return tuple(c for o in self.rovs.values() for c in o.cages_inspected)
+
+    @property
+    def stranded(self) -> dict[str, str]:
+        """ROV id -> why it is stranded, for every stranded ROV."""
+        return {r: o.reason or "" for r, o in self.rovs.items() if o.status == "stranded"}
+
+    @property
+    def failsafe(self) -> dict[str, Any] | None:
+        """When and why the failsafe began (``{"t_s", "reason"}``), None if it did not."""
+        ev = self.events_of("failsafe")
+        return {"t_s": ev[0].t, "reason": ev[0].data.get("reason")} if ev else None
 
     @property
     def min_clearance_m(self) -> float:
@@ -264,11 +302,16 @@ class MissionResult:
             "wall_time_s": self.wall_time_s,
             "real_time_factor": self.real_time_factor,
             "n_replans": len(self.replans),
+            "failsafe": self.failsafe,
+            "warnings": list(self.warnings),
             "rovs": {
                 r: {
                     "cages_inspected": list(o.cages_inspected),
                     "final_station": o.final_station,
                     "docked": o.docked,
+                    "status": o.status,
+                    "stranded_reason": o.reason,
+                    "failsafe_dock": o.failsafe,
                     "energy_wh": o.energy_wh,
                     "battery_end_pct": o.battery_end_pct,
                     "min_clearance_m": o.min_clearance_m,
@@ -339,8 +382,12 @@ def mission_summary(result: MissionResult) -> dict[str, Any]:
     doc["min_clearance_m"] = result.min_clearance_m
     doc["real_time_factor"] = result.real_time_factor
     doc["n_replans"] = len(result.replans)
-    if result.separation is not None:
-        doc.update(result.separation.to_dict())
+    doc["failsafe"] = ex["failsafe"]
+    doc["rov_status"] = {r: o.status_text() for r, o in result.rovs.items()}
+    doc["n_stranded"] = len(result.stranded)
+    doc["warnings"] = ex["warnings"]
+    if result.fault_record is not None:
+        doc["faults"] = dict(result.fault_record)
     rovs = doc.get("rovs")
     merged: dict[str, Any] = {}
     metric_rovs = {}
