@@ -113,7 +113,7 @@ class InputRejected(ValueError):
     The message is ``cannot read <what> <source>: <problem>`` (stage ``"read"``),
     ``<what> <source> is not valid YAML: <problem>`` (``"yaml"``, likewise ``"json"``),
     ``<what> <source>: <problem>`` (``"shape"``: valid, but not the kind of document expected)
-    or ``<source>: <problem>`` (``"limit"``: a bad limit setting).
+    or ``<problem>`` (``"limit"``: a bad limit setting; the problem names it).
 
     Attributes
     ----------
@@ -133,11 +133,11 @@ class InputRejected(ValueError):
         self.problems = list(problems)
         self.stage = stage
         self.what = what
-        lead = {"read": f"cannot read {what} {source}", "limit": source,
-                "shape": f"{what} {source}",
-                "yaml": f"{what} {source} is not valid YAML",
-                "json": f"{what} {source} is not valid JSON"}[stage]
-        super().__init__(f"{lead}: " + "; ".join(self.problems))
+        lead = {"read": f"cannot read {what} {source}: ", "limit": "",
+                "shape": f"{what} {source}: ",
+                "yaml": f"{what} {source} is not valid YAML: ",
+                "json": f"{what} {source} is not valid JSON: "}[stage]
+        super().__init__(lead + "; ".join(self.problems))
 
 
 # ----------------------------------------------------------------------------------- limits
@@ -161,7 +161,7 @@ def megabytes(value: float | str, *, what: str = "--max-input-mb") -> int:
     except (TypeError, ValueError):
         mb = math.nan
     if isinstance(value, bool) or not math.isfinite(mb) or mb <= 0:
-        raise InputRejected(what, [f"value {value!r} must be a number of MiB > 0"],
+        raise InputRejected(what, [f"{what}: value {value!r} must be a number of MiB > 0"],
                             stage="limit")
     return max(1, int(mb * MIB))
 
@@ -192,8 +192,8 @@ def max_input_bytes(max_bytes: int | None = None) -> int:
         env = os.environ.get(MAX_INPUT_ENV, "").strip()
         return megabytes(env, what=MAX_INPUT_ENV) if env else DEFAULT_MAX_INPUT_BYTES
     if isinstance(max_bytes, bool) or not isinstance(max_bytes, int) or max_bytes < 1:
-        raise InputRejected("max_bytes", [f"value {max_bytes!r} must be an integer >= 1"],
-                            stage="limit")
+        raise InputRejected("max_bytes", [f"max_bytes: value {max_bytes!r} must be an integer "
+                                          ">= 1"], stage="limit")
     return max_bytes
 
 
