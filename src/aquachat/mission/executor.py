@@ -124,6 +124,7 @@ from aquachat.mission.results import (
     mission_summary,
     result_metrics,
 )
+from aquachat.mission.separation import SeparationMonitor
 from aquachat.mission.sequencing import (
     DONE,
     HOLD,
@@ -335,7 +336,9 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
         self.next_seg_t = -math.inf
         flush_rows = max(1, int(round(cfg.record_flush_s / (cfg.dt * cfg.record_every))))
         self.samples = SampleBuffer(self.sc.rov_ids, flush_rows, self.recorder)
+        self.separation = SeparationMonitor(self.sc.rov_ids, cfg.min_separation_m)
         self._build_lanes()
+        self.init_slots()
 
     # ------------------------------------------------------------------ events / helpers
     def event(self, t: float, rov: str | None, kind: str, **data: Any) -> None:
@@ -451,7 +454,7 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
             r.end_pos[2] = min(r.end_pos[2], 0.0)
             r.end_yaw = yaw
             if r.id in docked_at:
-                r.end_pos = np.array(self.sc.station_by_id[docked_at[r.id]].position)
+                r.end_pos = self.docked_point(r, docked_at[r.id])
             r.actions = acts
             r.cursor = -1
             r.pending = None
@@ -488,6 +491,9 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
                 self.changed = False
                 self._update_parking()
             ended = self._ended(k, t, changed, max_steps)
+            crossed = self.separation.step(self.phys.eta, t)
+            if crossed:
+                self._separation_changed(t, crossed)
             self._control(t)
             if k % rec_every == 0 or ended:
                 self._drain_batteries()
@@ -514,6 +520,15 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
             if r.mode == IDLE and r.cursor == -1 and self.failure is None:
                 self.next_action(r, 0.0)
         self.changed = True
+
+    def _separation_changed(self, t: float,
+                            crossed: list[tuple[tuple[str, str], bool, float]]) -> None:
+        """Log the pairs that crossed ``min_separation_m`` at ``t`` (s) (events
+        ``separation_violation`` and ``separation_restored``)."""
+        for (a, b), entered, dist in crossed:
+            kind = "separation_violation" if entered else "separation_restored"
+            self.event(t, None, kind, pair=[a, b], distance_m=dist,
+                       limit_m=self.cfg.min_separation_m)
 
     def _update_parking(self) -> None:
         """Park the ROVs docked at their final station (``park_when_done``): state frozen, no
@@ -668,6 +683,7 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
                 failsafe=r.i in self.homing,
             )
         final_plan = Plan({r.id: RovPlan(tuple(r.executed)) for r in self.rovs})
+        separation = self.separation.report()
         failure = self.failure
         if failure is None:
             missing = [c for c in self.intent.cages
@@ -678,6 +694,8 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
                              if o.status == "stranded"]
             if touched:
                 failure = f"net touched by {', '.join(touched)}"
+            elif not separation.ok:
+                failure = separation.describe()
             elif stranded_rovs:
                 failure = f"stranded: {'; '.join(stranded_rovs)}"
             elif undocked:
@@ -698,6 +716,7 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
             wall_time_s=wall,
             intent=self.intent,
             warnings=tuple(self.warnings),
+            separation=separation,
         )
         metrics = result_metrics(res)
         if failure is None and metrics.n_collisions:

@@ -22,6 +22,7 @@ from aquachat.mission.battery import BatteryComparison, compare_battery
 from aquachat.mission.coverage import NetCoverage
 from aquachat.mission.metrics import MissionMetrics, rov_metrics
 from aquachat.mission.replan import MissionState
+from aquachat.mission.separation import SeparationReport
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.plan import Action, MoveTo, Plan
 from aquachat.planning.rollout import rollout
@@ -238,6 +239,8 @@ class MissionResult:
     sim_time_s, wall_time_s : float
     metrics : MissionMetrics or None
         Per-ROV and mission metrics (set once the run has ended).
+    separation : SeparationReport or None
+        ROV-ROV separation measured every control step (:mod:`aquachat.mission.separation`).
     warnings : tuple of str
         Things the operator should know that did not stop the run (a fault scheduled outside
         the mission's span).
@@ -259,6 +262,7 @@ class MissionResult:
     wall_time_s: float
     intent: MissionIntent | None = None
     metrics: MissionMetrics | None = None
+    separation: SeparationReport | None = None
     warnings: tuple[str, ...] = ()
     fault_record: Mapping[str, Any] | None = None
 
@@ -388,6 +392,8 @@ def mission_summary(result: MissionResult) -> dict[str, Any]:
     doc["warnings"] = ex["warnings"]
     if result.fault_record is not None:
         doc["faults"] = dict(result.fault_record)
+    if result.separation is not None:
+        doc.update(result.separation.to_dict())
     rovs = doc.get("rovs")
     merged: dict[str, Any] = {}
     metric_rovs = {}
