@@ -77,3 +77,38 @@ def test_cli_rejects_bad_weights():
     res = CliRunner().invoke(app, ["bench", "control", "--weights", "1,2,3", "--duration", "1"])
     assert res.exit_code != 0
     assert "6" in res.output
+
+
+def test_realistic_rows_use_sensors_water_and_model_error():
+    from aquachat.bench.control import realistic_plant, run_realistic_bench
+
+    plant, thr = realistic_plant(0)
+    assert plant != realistic_plant(1)[0] and thr.time_constants_s is not None
+    b = run_realistic_bench(seeds=(0, 1), duration=20.0, conditions={"Normal": ()})
+    row = b.rows["Normal"]
+    assert [r["seed"] for r in row.per_seed] == [0, 1]
+    for r in row.per_seed:
+        nav = r["navigation"]
+        assert isinstance(nav, dict) and 0.0 < nav["position"] < 0.2  # controlled on estimates
+    assert row.median["x"] <= row.worst["x"]
+    again = run_realistic_bench(seeds=(0, 1), duration=20.0, conditions={"Normal": ()})
+    assert again.rows["Normal"].per_seed == row.per_seed  # seeded
+    d = b.as_dict()
+    assert set(AXES) <= set(d["conditions"]["Normal"])
+    assert d["settings"]["model_error_fraction"] == 0.3
+
+
+def test_cli_realistic_json_contract():
+    res = CliRunner().invoke(
+        app,
+        ["bench", "control", "--conditions", "realistic", "--json", "--duration", "5",
+         "--seeds", "1", "--no-tradeoff"],
+    )
+    assert res.exit_code == 0, res.output
+    d = json.loads(res.output)
+    assert {"Normal", "F2", "F2,5", "F2,4,5"} <= set(d["conditions"])
+    assert "max_abs_pitch" in d["conditions"]["F2,4,5"]
+    for name in ("Normal", "F2", "F2,5"):
+        assert set(AXES) <= set(d["conditions"][name])
+    bad = CliRunner().invoke(app, ["bench", "control", "--conditions", "rough"])
+    assert bad.exit_code != 0

@@ -482,3 +482,64 @@ def test_general_matrix_with_redundant_thrusters() -> None:
                            np.concatenate([tau, np.zeros(8)]),
                            bounds=(lo, hi), method="bvls", tol=1e-15).x
         np.testing.assert_allclose(u, ridge, atol=1e-4)
+
+
+# ------------------------------------------------------------------ tilt-safe allocation (issue 11)
+def test_tilt_safe_allocation_keeps_moments_within_the_restoring_limit() -> None:
+    from aquachat.vehicle.allocation import restoring_moment_limits
+
+    lim = restoring_moment_limits(0.02, 11.26 * 9.81, 0.45)
+    rng = np.random.default_rng(0)
+    for faults in ((), (2,), (2, 5), (2, 4, 5)):
+        lo, hi = thrust_bounds(health_from_faults(faults))
+        plain = ThrustAllocator(BLUEROV2_K, lo, hi, (1, 1, 1, 0.01, 0.01, 1))
+        safe = ThrustAllocator(BLUEROV2_K, lo, hi, (1, 1, 1, 0.01, 0.01, 1), moment_limits=lim)
+        for _ in range(300):
+            tau = rng.normal(size=6) * np.array([25, 25, 15, 0, 0, 3])
+            u0, u = plain.solve(tau), safe.solve(tau)
+            assert np.all(u >= lo - 1e-12) and np.all(u <= hi + 1e-12)
+            m = BLUEROV2_K @ u
+            assert abs(m[3]) <= lim[0] * (1 + 1e-6) and abs(m[4]) <= lim[1] * (1 + 1e-6)
+            m0 = BLUEROV2_K @ u0
+            if abs(m0[3]) <= lim[0] and abs(m0[4]) <= lim[1]:
+                assert np.array_equal(u, u0)  # K u = tau kept where the tilt allows it
+
+
+def test_tilt_safe_scales_the_horizontal_demand_first_and_keeps_heave() -> None:
+    from aquachat.vehicle.allocation import restoring_moment_limits
+
+    lim = restoring_moment_limits(0.02, 11.26 * 9.81, 0.3)
+    lo, hi = thrust_bounds(np.ones(6))
+    safe = ThrustAllocator(BLUEROV2_K, lo, hi, (1, 1, 1, 0.01, 0.01, 1), moment_limits=lim)
+    u = safe.solve([30.0, 0.0, 10.0, 0.0, 0.0, 0.0])  # 30 N surge pitches 2.2 N m: too much
+    ach = BLUEROV2_K @ u
+    assert ach[4] == pytest.approx(lim[1], rel=1e-3)
+    assert ach[0] < 30.0 and ach[2] == pytest.approx(10.0, abs=1e-6)
+    with pytest.raises(ValueError, match="moment_limits"):
+        ThrustAllocator(BLUEROV2_K[:4], lo, hi, moment_limits=lim)
+    # one-sided limits (the tilt feedback narrows only the leaning side)
+    u2 = safe.solve_within([30.0, 0.0, 0.0, 0.0, 0.0, 0.0], np.array([1.0, 1.0, 1.0, 0.0]))
+    assert (BLUEROV2_K @ u2)[4] <= 1e-9
+    u3 = safe.solve_within([-30.0, 0.0, 0.0, 0.0, 0.0, 0.0], np.array([1.0, 1.0, 1.0, 0.0]))
+    assert (BLUEROV2_K @ u3)[4] == pytest.approx(-1.0, rel=1e-3)
+
+
+def test_f245_in_a_current_never_capsizes_with_tilt_safety() -> None:
+    from aquachat.bench.control import control_helix
+    from aquachat.vehicle.current import WaterCurrent
+    from aquachat.vehicle.params import BlueROV2Params
+    from aquachat.vehicle.physics import SimulationDivergedError
+    from aquachat.vehicle.sim import VehicleSpec, simulate
+    from aquachat.vehicle.thrusters import ThrusterFault
+
+    faults = tuple(ThrusterFault(i, 0.0, 0.0) for i in (2, 4, 5))
+    water = WaterCurrent(velocity=(0.26, 0.15, 0.0), gust_std=0.05)
+    plant = BlueROV2Params().perturbed(np.random.default_rng(0), 0.3)
+    unsafe = VehicleSpec(control_helix(), faults=faults, model=BlueROV2Params())
+    with pytest.raises(SimulationDivergedError, match="pitch"):
+        simulate([unsafe], duration=300.0, params=plant, water=water,
+                 rng=np.random.default_rng(1))
+    safe = VehicleSpec(control_helix(), faults=faults, model=BlueROV2Params(), tilt_limit=0.45)
+    r = simulate([safe], duration=300.0, params=plant, water=water,
+                 rng=np.random.default_rng(1))[0]
+    assert np.max(np.abs(r.pitch)) < 0.5 and np.max(np.abs(r.roll)) < 0.5

@@ -24,15 +24,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 
 from aquachat.guidance.helix import HelixTrajectory
 from aquachat.vehicle.control import PIDGains
-from aquachat.vehicle.params import BlueROV2Params
+from aquachat.vehicle.current import WaterCurrent
+from aquachat.vehicle.params import NET_BUOYANCY_SCALE, BlueROV2Params
+from aquachat.vehicle.sensors import SensorSuite, realistic_suite
 from aquachat.vehicle.sim import DEFAULT_WEIGHTS, CurrentModel, SimResult, VehicleSpec, simulate
-from aquachat.vehicle.thrusters import ThrusterFault
+from aquachat.vehicle.thrusters import ThrusterFault, ThrusterParams
 
 __all__ = [
     "CONDITIONS",
@@ -47,6 +50,16 @@ __all__ = [
     "run_condition",
     "mismatched_plant",
     "ROBUST_CURRENT",
+    "REALISTIC_MODEL_ERROR",
+    "REALISTIC_SEEDS",
+    "REALISTIC_TILT_LIMIT",
+    "REALISTIC_WATER",
+    "TILT_GOAL",
+    "RealisticBenchResult",
+    "RealisticRow",
+    "realistic_plant",
+    "run_realistic_bench",
+    "run_realistic_condition",
 ]
 
 AXES: tuple[str, ...] = ("x", "y", "z", "yaw")
@@ -325,3 +338,239 @@ def run_control_bench(
         ),
     }
     return ControlBenchResult(rows=rows, settings=settings)
+
+
+# ---------------------------------------------------------------------------------------------
+# realistic conditions: sensors + navigation filter, moving water, model error, tilt safety
+# ---------------------------------------------------------------------------------------------
+REALISTIC_MODEL_ERROR: float = 0.3
+"""+-30 % on every model parameter of the plant (:meth:`BlueROV2Params.perturbed`,
+:meth:`ThrusterParams.perturbed`: mass, inertia, added mass, damping, CG offset, net buoyancy,
+thruster lags and thrust coefficients)."""
+
+REALISTIC_WATER = WaterCurrent(
+    velocity=(0.3 * math.cos(math.radians(30.0)), 0.3 * math.sin(math.radians(30.0)), 0.0),
+    profile="power",
+    seabed_depth_m=30.0,
+    gust_std=0.05,
+    gust_time_constant=10.0,
+)
+"""0.3 m/s at the surface towards 30 deg north of east, 1/7 power law to a 30 m seabed (0.29 m/s
+at 5 m), Gauss-Markov gusts of 0.05 m/s over 10 s."""
+
+REALISTIC_TILT_LIMIT: float = 0.45
+"""Tilt-safe allocation limit of the realistic rows, rad (:attr:`VehicleSpec.tilt_limit`)."""
+
+TILT_GOAL: float = 0.5
+"""Issue goal for F2,4,5: never above this roll or pitch, rad."""
+
+REALISTIC_SEEDS: tuple[int, ...] = (0, 1, 2, 3, 4)
+"""Seeds of the realistic rows (each: one plant, one sensor-noise and gust realisation)."""
+
+
+def realistic_plant(seed: int, fraction: float = REALISTIC_MODEL_ERROR) -> tuple[
+    BlueROV2Params, ThrusterParams
+]:
+    """The plant of seed ``seed``: the nominal model and T200s, each parameter off by up to
+    ``fraction`` (from ``numpy.random.default_rng(seed)``); the same vehicle under every fault
+    condition of that seed."""
+    rng = np.random.default_rng(seed)
+    return BlueROV2Params().perturbed(rng, fraction), ThrusterParams().perturbed(rng, fraction)
+
+
+@dataclass(frozen=True)
+class RealisticRow:
+    """One condition over all seeds of the realistic benchmark.
+
+    Attributes
+    ----------
+    name : str
+    failed : tuple of int
+    weights : tuple of 6 float
+    per_seed : list of dict
+        Per seed: ``seed``, mean absolute ``x``, ``y``, ``z`` (m) and ``yaw`` (rad) errors of the
+        *true* state against the reference, ``max_abs_pitch``, ``max_abs_roll`` (rad),
+        ``navigation`` (RMS of estimate - truth: position, depth, velocity, yaw).
+    """
+
+    name: str
+    failed: tuple[int, ...]
+    weights: tuple[float, ...]
+    per_seed: list[dict[str, object]]
+
+    def _values(self, key: str) -> NDArray[np.float64]:
+        return np.array([float(r[key]) for r in self.per_seed])  # type: ignore[arg-type]
+
+    @property
+    def median(self) -> dict[str, float]:
+        """Median over seeds of each axis error and of the largest tilts."""
+        keys = (*AXES, "max_abs_pitch", "max_abs_roll")
+        return {k: float(np.median(self._values(k))) for k in keys}
+
+    @property
+    def worst(self) -> dict[str, float]:
+        """Worst seed of each axis error and of the largest tilts."""
+        keys = (*AXES, "max_abs_pitch", "max_abs_roll")
+        return {k: float(np.max(self._values(k))) for k in keys}
+
+    def meets_goal(self) -> bool:
+        """Normal/F2/F2,5: every seed within :data:`GOALS`; F2,4,5: every seed's roll and pitch
+        within :data:`TILT_GOAL`."""
+        w = self.worst
+        if self.failed == (2, 4, 5):
+            return w["max_abs_pitch"] <= TILT_GOAL and w["max_abs_roll"] <= TILT_GOAL
+        return all(w[a] <= GOALS[a] for a in AXES)
+
+    @property
+    def paper(self) -> dict[str, float] | None:
+        """The paper's row for this condition (by fault set), or None."""
+        for name, f in CONDITIONS.items():
+            if f == self.failed:
+                return PAPER_TABLE[name]
+        return None
+
+    def as_dict(self) -> dict[str, object]:
+        """JSON-ready: the medians at the top level, then worst, per seed, goal."""
+        return {
+            **self.median,
+            "worst": self.worst,
+            "per_seed": self.per_seed,
+            "failed_thrusters": list(self.failed),
+            "weights": list(self.weights),
+            "meets_goal": self.meets_goal(),
+            "paper": self.paper,
+        }
+
+
+@dataclass(frozen=True)
+class RealisticBenchResult:
+    """Rows of the realistic benchmark plus its settings."""
+
+    rows: dict[str, RealisticRow]
+    settings: dict[str, object]
+
+    def as_dict(self) -> dict[str, object]:
+        """``{"conditions": {name: {"x", "y", "z", "yaw", "max_abs_pitch", ...}}, ...}``."""
+        return {
+            "conditions": {k: v.as_dict() for k, v in self.rows.items()},
+            "statistic": "median over seeds (worst and per seed alongside)",
+            "goals": {**GOALS, "F2,4,5 max |pitch|, |roll| (rad)": TILT_GOAL},
+            "paper": PAPER_TABLE,
+            "settings": self.settings,
+        }
+
+
+def run_realistic_condition(
+    name: str,
+    failed: Sequence[int],
+    seed: int,
+    weights: Sequence[float] | None = None,
+    *,
+    helix: HelixTrajectory | None = None,
+    duration: float | None = None,
+    water: WaterCurrent = REALISTIC_WATER,
+    sensors: SensorSuite | None = None,
+    fraction: float = REALISTIC_MODEL_ERROR,
+    tilt_limit: float | None = REALISTIC_TILT_LIMIT,
+    dt: float = 0.02,
+) -> tuple[dict[str, object], SimResult]:
+    """One seed of one realistic condition: the controller (nominal model) gets the navigation
+    filter's estimate from ``sensors`` (default :func:`realistic_suite`); the plant is
+    :func:`realistic_plant` of ``seed`` in ``water``; gusts and sensor noise from
+    ``numpy.random.default_rng([seed, 1])``. Errors are of the true state."""
+    helix = helix or control_helix()
+    w = tuple(float(x) for x in (weights if weights is not None else DEFAULT_WEIGHTS))
+    plant, thrusters = realistic_plant(seed, fraction)
+    spec = VehicleSpec(
+        helix,
+        faults=tuple(ThrusterFault(int(i), 0.0, 0.0) for i in failed),
+        weights=w,
+        model=BlueROV2Params(),
+        sensors=sensors or realistic_suite(),
+        tilt_limit=tilt_limit,
+    )
+    res = simulate(
+        [spec],
+        duration=duration,
+        dt=dt,
+        params=plant,
+        thrusters=thrusters,
+        water=water,
+        rng=np.random.default_rng([seed, 1]),
+    )[0]
+    row: dict[str, object] = {
+        "seed": int(seed),
+        **res.mean_abs_error(),
+        "max_abs_pitch": float(np.max(np.abs(res.pitch))),
+        "max_abs_roll": float(np.max(np.abs(res.roll))),
+        "navigation": res.navigation_errors(),
+    }
+    standoff, view = _metrics(res, helix)
+    row["standoff_error_m"] = standoff
+    row["view_error_rad"] = view
+    return row, res
+
+
+def run_realistic_bench(
+    seeds: Sequence[int] = REALISTIC_SEEDS,
+    *,
+    weights: Sequence[float] | None = None,
+    duration: float | None = None,
+    conditions: Mapping[str, tuple[int, ...]] | None = None,
+    tradeoff: bool = False,
+    water: WaterCurrent = REALISTIC_WATER,
+    fraction: float = REALISTIC_MODEL_ERROR,
+    tilt_limit: float | None = REALISTIC_TILT_LIMIT,
+    untilted: Sequence[str] = (),
+) -> RealisticBenchResult:
+    """The realistic benchmark: every condition of :data:`CONDITIONS` (and with ``tradeoff``
+    the :data:`TRADEOFF_ROWS`) over ``seeds``; see :func:`run_realistic_condition`.
+
+    ``untilted`` names conditions to run once more without the tilt-safe allocation (rows
+    ``"<name> no tilt limit"``): what position the vehicle could hold by leaning over."""
+    helix = control_helix()
+    base = conditions or CONDITIONS
+    plan: dict[str, tuple[tuple[int, ...], Sequence[float] | None, float | None]] = {
+        k: (f, weights, tilt_limit) for k, f in base.items()
+    }
+    if tradeoff:
+        plan.update({k: (f, w, tilt_limit) for k, (f, w) in TRADEOFF_ROWS.items()})
+    for name in untilted:
+        plan[f"{name} no tilt limit"] = (base[name], weights, None)
+    rows: dict[str, RealisticRow] = {}
+    for name, (failed, w, tilt) in plan.items():
+        per_seed = [
+            run_realistic_condition(
+                name, failed, s, w, helix=helix, duration=duration, water=water,
+                fraction=fraction, tilt_limit=tilt,
+            )[0]
+            for s in seeds
+        ]
+        used = tuple(float(x) for x in (w if w is not None else DEFAULT_WEIGHTS))
+        rows[name] = RealisticRow(name, tuple(failed), used, per_seed)
+    suite = realistic_suite()
+    settings: dict[str, object] = {
+        "seeds": [int(s) for s in seeds],
+        "simulated_s": helix.duration if duration is None else float(duration),
+        "model_error_fraction": fraction,
+        "net_buoyancy_error_fraction_of_weight": fraction * NET_BUOYANCY_SCALE,
+        "water": {
+            "surface_velocity_mps": list(water.velocity),
+            "profile": water.profile,
+            "seabed_depth_m": water.seabed_depth_m,
+            "gust_std_mps": water.gust_std,
+            "gust_time_constant_s": water.gust_time_constant,
+        },
+        "sensors": {
+            "position_fix": asdict(suite.position) if suite.position else None,
+            "dvl": asdict(suite.dvl) if suite.dvl else None,
+            "depth": asdict(suite.depth) if suite.depth else None,
+            "attitude": asdict(suite.attitude) if suite.attitude else None,
+            "esc": suite.esc,
+        },
+        "controller": "nominal model, navigation EKF estimate (never the true state)",
+        "tilt_limit_rad": tilt_limit,
+        "weights": list(weights) if weights is not None else list(DEFAULT_WEIGHTS),
+        "errors_of": "the true state against the reference",
+    }
+    return RealisticBenchResult(rows=rows, settings=settings)

@@ -52,6 +52,16 @@ def control(
         typer.Option("--robust", help="Add rows with model mismatch (+30 %) and a gusty current."),
     ] = False,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the --robust rows' gusts.")] = 0,
+    conditions: Annotated[
+        str,
+        typer.Option("--conditions", help="ideal (true state, still water, exact model) or "
+                     "realistic (sensors + navigation filter, 0.3 m/s current with gusts, "
+                     "+-30 % model error, tilt-safe allocation; median and worst over seeds)."),
+    ] = "ideal",
+    seeds: Annotated[
+        int, typer.Option("--seeds", min=1, help="Number of seeds (0..N-1) of --conditions "
+                          "realistic.")
+    ] = 5,
 ) -> None:
     """Helix tracking under Normal, F2, F2,5, F2,4,5 vs the paper's Table "average_errors"."""
     from aquachat.bench.control import AXES, GOALS, run_control_bench
@@ -59,6 +69,13 @@ def control(
     w = _parse_weights(weights)
     if duration is not None and not duration > 0:
         raise typer.BadParameter(f"--duration must be > 0, got {duration!r}")
+    if conditions not in ("ideal", "realistic"):
+        raise typer.BadParameter(f"--conditions must be ideal or realistic, got {conditions!r}")
+    if conditions == "realistic":
+        from aquachat.cli.bench_realistic import realistic_control
+
+        realistic_control(w, duration, seeds, tradeoff, json_out)
+        return
     bench = run_control_bench(w, duration=duration, tradeoff=tradeoff, robust=robust, seed=seed)
     figures: list[str] = []
     if out is not None:
