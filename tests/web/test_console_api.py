@@ -313,3 +313,43 @@ def test_approve_then_simulate_a_short_mission_with_a_fault(client: TestClient) 
     names = zipfile.ZipFile(io.BytesIO(archive.content)).namelist()
     assert any(n.endswith("summary.json") for n in names)
     assert any(n.endswith("config.yaml") for n in names)
+
+
+def _scripted_hap_transcript(path: Path, instruction: str) -> Path:
+    """A one-call transcript of a scripted model (not a recording of a real one) that answers
+    the paper's prompt with the exact planner's plan, to walk HAP's approval path."""
+    from aquachat.llm.client import Completion
+    from aquachat.llm.prompt import build_planner_prompt
+    from aquachat.llm.transcript import append_record, exchange_dict
+
+    world = builtin_scenario("paper-w0")
+    reply = json.dumps(api.plan(instruction, world).plan.to_paper_json())
+    append_record(path, exchange_dict(
+        build_planner_prompt(world, instruction),
+        Completion(text=reply, model="scripted", finish_reason="stop", output_mode="schema"),
+        spec="scripted", schema_name="inspection_plan"))
+    return path
+
+
+def test_hap_approval_of_a_valid_round_approves_the_plan(tmp_path: Path) -> None:
+    from aquachat.web.session import ModelChoice
+
+    instruction = "Inspect all fish nets"
+    transcript = _scripted_hap_transcript(tmp_path / "scripted.jsonl", instruction)
+    spec = f"replay:{transcript}"
+    settings = ConsoleSettings(work_dir=tmp_path / "runs",
+                               models=(ModelChoice(spec, "scripted"),))
+    client = TestClient(create_app(settings, allowed_hosts=(HOST,)),
+                        raise_server_exceptions=False)
+    assert client.post("/api/plan", json={"instruction": instruction, "approach": "hap",
+                                          "llm": spec, "rounds": 2}).status_code == 202
+    state = _wait(client, lambda s: s["review"] is not None)
+    assert state["review"]["valid"] and not state["approved"]
+    assert [t["name"] for t in state["review"]["traces"] if t["name"].endswith(" plan")] == \
+        ["ROV1 plan", "ROV2 plan"]
+    assert client.post("/api/decision", json={"action": "approve"}).status_code == 200
+    state = _wait(client, lambda s: s["plan_job"]["state"] == "done")
+    assert state["approved"] and state["proposal"]["valid"] and not state["proposal"]["fallback"]
+    assert "the operator approved the plan of round 1" in state["proposal"]["notes"]
+    assert [h["decision"] for h in state["history"] if h["kind"] == "proposal"] == \
+        ["approved", "approved in the HAP loop"]
