@@ -402,7 +402,16 @@ class _StrictComposer(Composer):
         return size
 
     def compose_node(self, parent: Node | None, index: Any) -> Node:
-        event = self.peek_event()
+        step = _path_step(parent, index)
+        if step is not None:
+            self.path.append(step)
+        node = self.compose_checked(self.peek_event(), parent, index)
+        if step is not None:
+            self.path.pop()
+        return node
+
+    def compose_checked(self, event: Any, parent: Node | None, index: Any) -> Node:
+        """:meth:`Composer.compose_node` after the checks of one node."""
         if isinstance(parent, MappingNode) and index is None and not isinstance(event,
                                                                                 ScalarEvent):
             raise self.refuse("a mapping key must be a plain scalar (text or a number), "
@@ -413,9 +422,6 @@ class _StrictComposer(Composer):
         if tag is not None:
             raise self.refuse(f"explicit YAML tag {_shown_tag(tag)!r} is not allowed (no "
                               "tags are read, not even standard ones)", event)
-        step = _path_step(parent, index)
-        if step is not None:
-            self.path.append(step)
         nested = isinstance(event, CollectionStartEvent)
         if nested:
             self.depth += 1
@@ -426,8 +432,6 @@ class _StrictComposer(Composer):
         node = super().compose_node(parent, index)
         self.open_anchors.discard(event.anchor)
         self.depth -= nested
-        if step is not None:
-            self.path.pop()
         return node
 
     def compose_alias(self, event: AliasEvent, parent: Node | None, index: Any) -> Node:
