@@ -520,3 +520,20 @@ def test_the_model_reply_path_still_reads_json_inside_prose(w0_plan: dict) -> No
     assert "model-reply path" in (read_plan.__doc__ or "")
     assert set(_input.__all__) >= {"read_text_bounded", "load_yaml_strict", "load_json_strict",
                                    "safe_text", "InputRejected"}
+
+
+def test_hap_terminal_operator_shows_model_text_printably(w0_plan: dict) -> None:
+    import io
+
+    from aquachat.approaches.hap import PlanReview, TerminalOperator
+
+    doc = json.loads(json.dumps(w0_plan))
+    doc["ROV1"]["Plan"][0] = "move_to('\ud800\x1b[2J', {'x': 0, 'y': 0, 'z': 0})"
+    report = aquachat.validate(doc, "paper-w0")
+    shown = io.StringIO()
+    review = PlanReview(1, None, report, "ROV1  0  move_to  \ud800\x1b[2J\u202e")
+    decision = TerminalOperator(stdin=io.StringIO("y\n"), stdout=shown).review(review)
+    assert decision.action == "approve"
+    text = shown.getvalue()
+    text.encode("utf-8")
+    assert "\\ud800\\x1b[2J\\u202e" in text and "\x1b" not in text

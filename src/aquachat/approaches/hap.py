@@ -19,6 +19,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal, Protocol, TextIO, runtime_checkable
 
+from aquachat._input import safe_text
 from aquachat.approaches._llm import (
     DEFAULT_PLAN_TOKENS,
     ModelSession,
@@ -132,11 +133,11 @@ class TerminalOperator:
         out = self.stdout or sys.stdout
         inp = self.stdin or sys.stdin
         out.write(f"\n=== HAP round {review.round} ===\n")
-        if review.table:
-            out.write(review.table + "\n")
-        out.write(review.report.to_text() + "\n")
+        if review.table:  # the model's text, shown printable (safe_text)
+            out.write(safe_text(review.table, multiline=True) + "\n")
+        out.write(safe_text(review.report.to_text(), multiline=True) + "\n")
         if review.figure:
-            out.write(f"figure: {review.figure}\n")
+            out.write(f"figure: {safe_text(review.figure)}\n")
         verdict = "VALID" if review.report.valid and review.plan else "NOT valid"
         out.write(f"The plan is {verdict}. Approve [Enter/y], give feedback, or stop [q]: ")
         out.flush()
