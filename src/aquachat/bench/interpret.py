@@ -27,8 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-import yaml
-
+from aquachat._input import InputRejected, load_yaml_file
 from aquachat.planning.controllability import is_capable
 from aquachat.planning.intent import Assignment, IntentError, MissionIntent
 from aquachat.world.models import Scenario
@@ -290,7 +289,10 @@ def load_corpus(path: str | Path | None = None) -> list[CorpusCase]:
         raise CorpusError(f"{root}: no such corpus file or folder")
     cases: list[CorpusCase] = []
     for f in files:
-        doc = yaml.safe_load(f.read_text(encoding="utf-8"))
+        try:  # bounded and strict (aquachat._input): a regular file, no tags, no duplicates
+            doc = load_yaml_file(f, what="corpus file")
+        except InputRejected as err:
+            raise CorpusError(str(err)) from None
         if not isinstance(doc, dict) or "world" not in doc or "cases" not in doc:
             raise CorpusError(f"{f.name}: expected a mapping with 'world' and 'cases'")
         try:

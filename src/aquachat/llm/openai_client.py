@@ -38,6 +38,7 @@ from urllib.parse import urlsplit, urlunsplit
 
 import numpy as np
 
+from aquachat._input import InputRejected, read_text_bounded
 from aquachat.llm.client import (
     Completion,
     LLMError,
@@ -125,10 +126,11 @@ def _read_config(path: Path, required: bool) -> dict[str, Any]:
         if required:
             raise LLMError(f"config file {path} (AQUACHAT_CONFIG) does not exist")
         return {}
-    try:
-        with path.open("rb") as handle:
-            data = tomllib.load(handle)
-    except (OSError, tomllib.TOMLDecodeError) as exc:
+    try:  # bounded (aquachat._input): a regular file within the input size limit, UTF-8
+        data = tomllib.loads(read_text_bounded(path, what="config file"))
+    except InputRejected as exc:
+        raise LLMError(str(exc)) from None
+    except tomllib.TOMLDecodeError as exc:
         raise LLMError(f"cannot read config file {path}: {exc}") from None
     unknown = sorted(set(data) - _CONFIG_KEYS)
     if unknown:
