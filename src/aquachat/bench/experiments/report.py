@@ -110,13 +110,25 @@ def paper_cell(source: str, case: str, approach: str) -> str:
     return "; ".join(f"{a.upper()} {one(f)}" for a, f in entry.items())
 
 
+def _order(experiment: str, case: str, approach: str, llm: str | None) -> tuple[int, int, str,
+                                                                                 str]:
+    """Sort key: registry order of the experiment and of its cases, then approach and model."""
+    from aquachat.bench.experiments.registry import EXPERIMENTS
+
+    ids = list(EXPERIMENTS)
+    exp_rank = ids.index(experiment) if experiment in ids else len(ids)
+    cases = [c.id for c in EXPERIMENTS[experiment].cases] if experiment in EXPERIMENTS else []
+    case_rank = cases.index(case) if case in cases else len(cases)
+    return exp_rank, case_rank, approach, llm or ""
+
+
 def summarize(rows: Iterable[Mapping[str, Any]]) -> list[CaseSummary]:
-    """Group rows by (experiment, case, approach, model) in first-seen order and sum them up."""
+    """Group rows by (experiment, case, approach, model), in registry order, and sum them up."""
     groups: dict[tuple[str, str, str, str | None], list[Mapping[str, Any]]] = {}
     for r in rows:
         groups.setdefault((r["experiment"], r["case"], r["approach"], r.get("llm")), []).append(r)
     out = []
-    for (exp, case, approach, llm), rs in groups.items():
+    for (exp, case, approach, llm), rs in sorted(groups.items(), key=lambda kv: _order(*kv[0])):
         n = len(rs)
         times = sorted(float(r.get("plan_time_s") or 0.0) for r in rs)
         q1, q3 = _quartiles(times)
@@ -158,6 +170,10 @@ def _fmt(value: float | None, digits: int = 1, unit: str = "") -> str:
     return "-" if value is None else f"{value:.{digits}f}{unit}"
 
 
+def _sig(value: float | None) -> str:
+    return "-" if value is None else f"{value:.3g}"
+
+
 def _md_row(cells: Sequence[str]) -> str:
     return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
 
@@ -177,8 +193,8 @@ def to_markdown(summaries: Sequence[CaseSummary]) -> str:
             for s in rows:
                 c = s.control or {}
                 lines.append(_md_row([
-                    s.case, str(s.runs), *(_fmt(c.get(a), 4) for a in ("x", "y", "z", "yaw")),
-                    _fmt(c.get("standoff_m"), 4), f"{s.psr_pct:.0f} %", s.paper]))
+                    s.case, str(s.runs), *(_sig(c.get(a)) for a in ("x", "y", "z", "yaw")),
+                    _sig(c.get("standoff_m")), f"{s.psr_pct:.0f} %", s.paper]))
         else:
             head = ["case", "approach", "model", "runs", "PSR %", "EXESR %",
                     "plan time median (IQR) s", "calls", "tokens", "gap dist. %",
