@@ -7,6 +7,8 @@ one, the LLM interpreter later) fill it from an operator's instruction.
 
 from __future__ import annotations
 
+from functools import cached_property
+
 from pydantic import BaseModel, ConfigDict, Field
 
 from aquachat.world.models import Scenario
@@ -99,9 +101,14 @@ class MissionIntent(_Frozen):
         cap = self.battery_cap.get(rov)
         return level if cap is None else min(level, cap)
 
+    @cached_property
+    def cage_set(self) -> frozenset[str]:
+        """:attr:`cages` as a set (computed once: membership in O(1) for large worlds)."""
+        return frozenset(self.cages)
+
     def may_inspect(self, scenario: Scenario, rov: str, cage: str) -> bool:
         """Whether the intent allows ``rov`` to inspect ``cage`` (ignores vehicle capability)."""
-        if cage not in self.cages or rov in self.idle_rovs:
+        if cage not in self.cage_set or rov in self.idle_rovs:
             return False
         if cage in self.forbidden.get(rov, ()):
             return False

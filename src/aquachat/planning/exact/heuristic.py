@@ -59,6 +59,8 @@ class Heuristic:
     ----------
     moves : int
         Moves tried (sequences scored) so far.
+    stopped_in : str
+        The step the clock cut short (``""`` when none was).
     """
 
     def __init__(self, P: Problem, clock: Clock):
@@ -66,6 +68,11 @@ class Heuristic:
         self.clock = clock
         self.cache: dict[tuple[int, tuple[int, ...]], list[float]] = {}
         self.moves = 0
+        self.stopped_in = ""
+
+    def _stopped(self, step: str) -> None:
+        """Record that the clock cut ``step`` short (the first such step is kept)."""
+        self.stopped_in = self.stopped_in or step
 
     # ------------------------------------------------------------------------ scoring
     def costs(self, ri: int, seq: Sequence[int]) -> list[float]:
@@ -210,7 +217,10 @@ class Heuristic:
         """Best 2-opt reversal inside route ``ri``, repeated (in place); True if any."""
         ordered = self.P.rovs[ri].ordered
         improved = False
-        while not timed_out():
+        while True:
+            if timed_out():
+                self._stopped("local search")
+                break
             seq = seqs[ri]
             k = len(seq)
             best2: tuple[float, list[int]] | None = None
@@ -244,10 +254,14 @@ class Heuristic:
             return self.clock.now() > stop_at
 
         improved = True
-        while improved and not timed_out():
+        while improved:
+            if timed_out():
+                self._stopped("local search")
+                break
             improved = False
             for c in range(P.n_cages):
                 if timed_out():
+                    self._stopped("local search")
                     return seqs
                 improved |= self._relocate(c, seqs, cur, where, near)
             for ri in range(len(seqs)):
@@ -302,6 +316,7 @@ class Heuristic:
             changed = False
             for c in range(P.n_cages):
                 if self.clock.now() > stop_at:
+                    self._stopped("large-neighbourhood search")
                     return seqs
                 if c in required:
                     continue
@@ -366,8 +381,11 @@ class Heuristic:
         out = []
         for ri, rt in enumerate(routes):
             cages = [st.cage for st in rt.stops if st.cage is not None]
-            if rt.final is None or not 2 <= len(cages) <= _POLISH_MAX or \
-                    self.clock.now() > stop_at:
+            if rt.final is None or not 2 <= len(cages) <= _POLISH_MAX:
+                out.append(rt)
+                continue
+            if self.clock.now() > stop_at:
+                self._stopped("polish")
                 out.append(rt)
                 continue
             rv = P.rovs[ri]
@@ -429,6 +447,9 @@ class Heuristic:
             before = [list(sq) for sq in seqs]
             seqs = self.ruin_recreate(seqs, stop_at, 1)
             seqs = self.improve(seqs, stop_at)
-            if seqs == before or self.clock.now() > stop_at:
+            if seqs == before:
+                break
+            if self.clock.now() > stop_at:
+                self._stopped("large-neighbourhood search")
                 break
         return self.finish(seqs)

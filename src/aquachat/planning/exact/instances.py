@@ -5,6 +5,11 @@
 two opposite edges of the farm, and ``n_rovs`` healthy ROVs at random depths and battery levels,
 each starting outside every net's inflated volume.
 All randomness comes from the ``numpy.random.Generator`` passed in.
+
+:func:`scale_instance` builds the large worlds of the planner's time and memory budget checks
+(1,000 to 4,000 cages): a regular grid whose spacing keeps every net, its inspection circle
+and a margin clear of its neighbours, stations on the farm's edges and ROVs starting in the
+lanes between the cages (never inside a net's inflated volume).
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ import numpy as np
 
 from aquachat.world.models import DEFAULT_NET_DIAMETER_M, NET_CLEARANCE_M, Scenario
 
-__all__ = ["random_instance"]
+__all__ = ["random_instance", "scale_instance"]
 
 
 def _start_outside_nets(rng: np.random.Generator, centres: np.ndarray,
@@ -90,5 +95,73 @@ def random_instance(
         x, y = _start_outside_nets(rng, centres, ext)
         rovs.append({"id": f"ROV{i + 1}", "position": [x, y, float(-rng.uniform(0.0, 3.0))],
                      "battery": float(rng.uniform(lo, hi))})
+    return Scenario.model_validate(
+        {"id": instance_id, "cages": cages, "docking_stations": stations, "rovs": rovs})
+
+
+def scale_instance(
+    rng: np.random.Generator,
+    n_rovs: int = 10,
+    n_cages: int = 1000,
+    n_stations: int = 8,
+    *,
+    spacing: float = 16.0,
+    battery_range: tuple[float, float] = (60.0, 100.0),
+    instance_id: str = "scale",
+) -> Scenario:
+    """A large, well-spaced world for the planner's scale checks (module docstring).
+
+    Cages sit on a square grid of ``spacing`` m (row-major, ids in grid order); stations are
+    spread along the south and north edges, ``spacing`` m outside the grid; each ROV starts at
+    the surface at a random lane crossing (the centre of a grid cell's four cages), at least
+    ``spacing / sqrt(2)`` m from every cage centre.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Source of all randomness (ROV start cells and battery levels).
+    n_rovs, n_cages, n_stations : int
+        Sizes, each >= 1.
+    spacing : float
+        Grid spacing (m), >= 16: two 2.5 m nets, their 3 m standoff circles and a 5 m lane.
+    battery_range : (float, float)
+        Uniform range of the initial battery levels (percent), within 0..100.
+    instance_id : str
+        Scenario id.
+
+    Returns
+    -------
+    Scenario
+    """
+    for name, v in (("n_rovs", n_rovs), ("n_cages", n_cages), ("n_stations", n_stations)):
+        if int(v) != v or v < 1:
+            raise ValueError(f"{name} = {v!r}: must be an integer >= 1")
+    if not spacing >= 16.0:
+        raise ValueError(f"spacing = {spacing!r} m: must be >= 16 m (nets, standoffs, lane)")
+    lo, hi = battery_range
+    if not 0.0 <= lo <= hi <= 100.0:
+        raise ValueError(f"battery_range = {battery_range!r}: must satisfy 0 <= lo <= hi <= 100")
+    side = math.ceil(math.sqrt(n_cages))
+    rows = math.ceil(n_cages / side)
+    cages = [{"id": f"cage_{i + 1}", "x": float(spacing * (i % side)),
+              "y": float(spacing * (i // side))} for i in range(n_cages)]
+    width = spacing * (side - 1)
+    stations = []
+    for i in range(n_stations):
+        south = i % 2 == 0
+        k = i // 2
+        per_edge = math.ceil(n_stations / 2)
+        stations.append({"id": f"docking_station_{i + 1}",
+                         "x": float(width * (k + 0.5) / per_edge),
+                         "y": float(-spacing if south else spacing * rows)})
+    cells = max(1, (side - 1) * max(rows - 1, 1))
+    starts = rng.choice(cells, size=n_rovs, replace=n_rovs > cells)
+    rovs = [
+        {"id": f"ROV{i + 1}",
+         "position": [float(spacing * (c % max(side - 1, 1) + 0.5)),
+                      float(spacing * (c // max(side - 1, 1) + 0.5)), 0.0],
+         "battery": float(rng.uniform(lo, hi))}
+        for i, c in enumerate(starts)
+    ]
     return Scenario.model_validate(
         {"id": instance_id, "cages": cages, "docking_stations": stations, "rovs": rovs})

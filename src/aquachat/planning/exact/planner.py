@@ -1,10 +1,27 @@
 """:func:`plan_exact`: choose the mode, solve, and write the plan with its bound and gap.
 
-The exact mode (:class:`~aquachat.planning.exact.search.ExactSearch`) runs when the number of
-(ROV, ordered cage sequence) pairs is at most :data:`EXACT_MAX_SEQUENCES`; otherwise, or when
-it runs out of time before finding a plan, the heuristic mode
-(:class:`~aquachat.planning.exact.heuristic.Heuristic`) with the lower bound of
-:func:`~aquachat.planning.exact.bounds.assignment_bound`.
+Budgets. Before anything is allocated the memory the planner would need is estimated from the
+sizes (cages, ROVs, stations, and for the exact mode the number of ordered sequences):
+
+- worlds of at most :data:`DENSE_MAX_CAGES` cages whose dense leg tables and search structures
+  fit the memory budget use the dense tables: the exact mode
+  (:class:`~aquachat.planning.exact.search.ExactSearch`) when the number of (ROV, ordered cage
+  sequence) pairs is at most :data:`EXACT_MAX_SEQUENCES`; otherwise, or when it runs out of
+  time before finding a plan, the heuristic mode
+  (:class:`~aquachat.planning.exact.heuristic.Heuristic`) with the lower bound of
+  :func:`~aquachat.planning.exact.bounds.assignment_bound`;
+- larger worlds, or when the dense estimate exceeds the budget, the scale mode
+  (:class:`~aquachat.planning.exact.scale.ScaleHeuristic`, ``O(n log n)`` time and
+  ``O(n (#ROVs + #stations))`` memory) with the bound of
+  :func:`~aquachat.planning.exact.scale.scale_bound`;
+- when even the scale mode's estimate exceeds the budget, :class:`PlanningBudgetExceeded` is
+  raised before any allocation (the message names the limit and the estimate).
+
+The deadline is read in every phase (table building, search, construction, local search,
+refinement, bounds); when it passes, the best valid plan found so far is returned, marked
+``stopped_by = "time limit"`` with the phase in ``stopped_in`` (never proven optimal unless the
+bound closes the gap). The scale mode always completes its ``O(n log n)`` construction, so a
+valid plan exists shortly after the sizes allow.
 """
 
 from __future__ import annotations
@@ -16,20 +33,45 @@ from dataclasses import dataclass, field
 
 from aquachat.planning.exact.bounds import assignment_bound
 from aquachat.planning.exact.heuristic import Heuristic
-from aquachat.planning.exact.problem import InfeasibleMission, Problem, RovSpec, precheck
+from aquachat.planning.exact.problem import (
+    InfeasibleMission,
+    Problem,
+    RovSpec,
+    dense_table_bytes,
+    lazy_row_bytes,
+    precheck,
+)
 from aquachat.planning.exact.routes import SolvedRoute, node_point, route_nodes
-from aquachat.planning.exact.search import Clock, ExactSearch, TooLarge
+from aquachat.planning.exact.scale import ScaleHeuristic, scale_bound, scale_bytes
+from aquachat.planning.exact.search import MAX_SPLITS, Clock, ExactSearch, TooLarge
 from aquachat.planning.grammar import format_battery_status, format_thruster_status
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.plan import DIRECTIONS, Action, InspectNet, MoveTo, Plan, RovPlan
 from aquachat.planning.rollout import rollout
 from aquachat.world.models import Scenario
 
-__all__ = ["EXACT_MAX_SEQUENCES", "ExactResult", "plan_exact"]
+__all__ = [
+    "DEFAULT_MEMORY_LIMIT_MB",
+    "DENSE_MAX_CAGES",
+    "EXACT_MAX_SEQUENCES",
+    "ExactResult",
+    "MemoryPlan",
+    "PlanningBudgetExceeded",
+    "memory_plan",
+    "plan_exact",
+]
 
 #: Largest number of (ROV, ordered cage sequence) pairs the exact mode enumerates. Tests force
 #: the heuristic mode by patching this attribute of this module (``planner``).
 EXACT_MAX_SEQUENCES: int = 40_000
+#: Most cages of a world planned with the dense ``n x n`` leg tables (exact and heuristic
+#: modes); larger worlds use the scale mode.
+DENSE_MAX_CAGES: int = 150
+#: Default memory budget of :func:`plan_exact` (MiB): the planner's own structures, not the
+#: Python process (about 150 MiB with numpy, scipy and pydantic loaded).
+DEFAULT_MEMORY_LIMIT_MB: float = 2048.0
+_MIB = 1024 * 1024
+_LAZY_ROWS_MAX = 64  # most lazy leg rows kept in the scale mode (it does not read them)
 _OPT_RTOL = 1e-6  # relative gap at or below which a plan counts as proven optimal
 _COORD_DECIMALS = 6  # decimals of the written x, y coordinates (m)
 
@@ -65,6 +107,20 @@ class ExactResult:
         ``"exact"`` or ``"heuristic"``.
     final_battery : dict
         ROV id -> level on arrival at the final station (percent).
+    stopped_by : str
+        ``""`` when no budget cut the planning short; ``"time limit"`` when the deadline
+        passed (the plan is the best valid one found so far); ``"memory budget"`` when the
+        dense tables would not fit (the scale mode planned instead).
+    stopped_in : str
+        The phase the budget cut short (``"tables"``, ``"exact search"``, ``"local search"``,
+        ``"large-neighbourhood search"``, ``"polish"``, ``"2-opt"``, ``"refine"``,
+        ``"lower bound"``; ``"dense tables"`` for the memory budget), or ``""``.
+    memory_limit_mb : float
+        The memory budget (MiB).
+    memory_estimate_mb : float
+        The planner's estimate of its peak memory in the mode it ran (MiB).
+    phase_s : dict
+        Phase -> wall time (s, :func:`time.perf_counter`, not the injected clock).
     """
 
     plan: Plan
@@ -79,6 +135,108 @@ class ExactResult:
     explanation: str
     method: str = "exact"
     final_battery: dict[str, float] = field(default_factory=dict)
+    stopped_by: str = ""
+    stopped_in: str = ""
+    memory_limit_mb: float = DEFAULT_MEMORY_LIMIT_MB
+    memory_estimate_mb: float = 0.0
+    phase_s: dict[str, float] = field(default_factory=dict)
+
+
+class PlanningBudgetExceeded(RuntimeError):
+    """The planner cannot plan within its budget; nothing was allocated.
+
+    Attributes
+    ----------
+    limit : str
+        ``"memory"``.
+    needed_mb, limit_mb : float
+        Estimated need and the budget (MiB).
+    reason : str
+        The message (names the limit, the sizes and the estimate).
+    """
+
+    def __init__(self, limit: str, needed_mb: float, limit_mb: float, reason: str):
+        self.limit, self.needed_mb, self.limit_mb, self.reason = (limit, needed_mb, limit_mb,
+                                                                  reason)
+        super().__init__(reason)
+
+
+@dataclass(frozen=True)
+class MemoryPlan:
+    """How :func:`plan_exact` fits its memory budget (see :func:`memory_plan`).
+
+    Attributes
+    ----------
+    dense : bool
+        Dense leg tables (exact/heuristic modes) rather than the scale mode.
+    dense_mb, scale_mb : float
+        Estimated peak of each (MiB; ``dense_mb`` is inf beyond :data:`DENSE_MAX_CAGES`).
+    lazy_rows : int
+        Lazy leg rows kept in the scale mode.
+    limit_mb : float
+        The budget (MiB).
+    """
+
+    dense: bool
+    dense_mb: float
+    scale_mb: float
+    lazy_rows: int
+    limit_mb: float
+
+
+def _dense_bytes(n: int, nr: int, ns: int, n_seq: int) -> int:
+    """Estimated peak (bytes) of the dense modes: the leg tables, the heuristic's centre
+    distances (``24 n^2``) and the bounds' successor matrices and LP (about 220 B per edge of
+    a ``(2n + #ROVs)^2`` matrix); the exact mode adds its sequence tables and work splits."""
+    size = 2 * n + nr
+    total = dense_table_bytes(n, ns) + 24 * n * n + 220 * size * size
+    if n_seq <= EXACT_MAX_SEQUENCES:
+        total += n_seq * (300 + 32 * ns) + MAX_SPLITS * (164 + 80 * nr)
+    return total
+
+
+def memory_plan(n_cages: int, n_rovs: int, n_stations: int, limit_mb: float,
+                n_sequences: int | None = None) -> MemoryPlan:
+    """Choose dense tables or the scale mode for a budget of ``limit_mb`` MiB.
+
+    Parameters
+    ----------
+    n_cages, n_rovs, n_stations : int
+        Sizes.
+    limit_mb : float
+        Memory budget (MiB).
+    n_sequences : int, optional
+        Ordered sequences the exact mode would enumerate (None: not known yet; the dense
+        estimate then assumes the heuristic mode).
+
+    Returns
+    -------
+    MemoryPlan
+
+    Raises
+    ------
+    PlanningBudgetExceeded
+        Even the scale mode would need more than ``limit_mb``.
+    """
+    n, nr, ns = int(n_cages), int(n_rovs), int(n_stations)
+    limit = float(limit_mb) * _MIB
+    row = lazy_row_bytes(n)
+    scale_min = scale_bytes(n, nr, ns) + row
+    if scale_min > limit:
+        raise PlanningBudgetExceeded(
+            "memory", scale_min / _MIB, float(limit_mb),
+            f"the planner needs about {scale_min / _MIB:.1f} MiB for {n} cages, {nr} ROVs and "
+            f"{ns} stations even in its scale mode, over the memory budget of "
+            f"{float(limit_mb):g} MiB (memory_limit_mb); raise it or plan fewer cages")
+    rows = int(max(1, min(_LAZY_ROWS_MAX, n, (limit - scale_min) // (4 * row) + 1)))
+    scale_b = scale_bytes(n, nr, ns) + rows * row
+    seq = EXACT_MAX_SEQUENCES + 1 if n_sequences is None else int(n_sequences)
+    dense_b = _dense_bytes(n, nr, ns, seq) if n <= DENSE_MAX_CAGES else math.inf
+    return MemoryPlan(dense_b <= limit, dense_b / _MIB, scale_b / _MIB, rows, float(limit_mb))
+
+
+class _OutOfTime(Exception):
+    """The deadline passed while the dense tables were built."""
 
 
 def _round(v: float) -> float:
@@ -122,21 +280,53 @@ def _describe_route(rv: RovSpec, actions: Sequence[Action], level: float) -> str
 
 
 def _ordered_sequence_count(P: Problem) -> int:
-    """Number of (ROV, ordered cage sequence) pairs the exact mode would enumerate."""
+    """Number of (ROV, ordered cage sequence) pairs the exact mode would enumerate (any number
+    above :data:`EXACT_MAX_SEQUENCES` once the count passes it: the sum stops there)."""
     n_seq = 0
+    cap = EXACT_MAX_SEQUENCES
     for rv in P.rovs:
         if rv.inspects:
             a = len(rv.allowed)
             if rv.exclusive:
-                n_seq += math.factorial(len(rv.required))
+                k = len(rv.required)
+                n_seq += math.factorial(k) if k <= 12 else cap + 1
             else:
-                n_seq += sum(math.comb(a, k) * math.factorial(k) for k in range(a + 1))
+                term = 1  # a! / (a - k)! for k = 0, 1, ...
+                for k in range(a + 1):
+                    n_seq += term
+                    if n_seq > cap:
+                        break
+                    term *= a - k
+        if n_seq > cap:
+            return n_seq
     return n_seq
 
 
-def _solve(P: Problem, clock: Clock) -> tuple[list[SolvedRoute], float, str, int]:
-    """Routes (one per ROV), lower bound (m), method and nodes explored."""
+@dataclass
+class _Budget:
+    """What the budgets did during one :func:`plan_exact` call (filled as it goes)."""
+
+    memory: MemoryPlan
+    stopped_by: str = ""
+    stopped_in: str = ""
+    phase_s: dict[str, float] = field(default_factory=dict)
+
+    def stop(self, by: str, phase: str) -> None:
+        """Record the first budget stop."""
+        if not self.stopped_by and phase:
+            self.stopped_by, self.stopped_in = by, phase
+
+    def timed(self, phase: str, t0: float) -> None:
+        """Add the wall time since ``t0`` (:func:`time.perf_counter`) to ``phase``."""
+        self.phase_s[phase] = self.phase_s.get(phase, 0.0) + time.perf_counter() - t0
+
+
+def _solve(P: Problem, clock: Clock,
+           budget: _Budget | None = None) -> tuple[list[SolvedRoute], float, str, int]:
+    """Routes (one per ROV), lower bound (m), method and nodes explored (dense tables)."""
+    budget = budget if budget is not None else _Budget(memory_plan(0, 0, 0, math.inf))
     nodes = 0
+    t0 = time.perf_counter()
     if _ordered_sequence_count(P) <= EXACT_MAX_SEQUENCES:
         search = ExactSearch(P, clock)
         try:
@@ -145,6 +335,9 @@ def _solve(P: Problem, clock: Clock) -> tuple[list[SolvedRoute], float, str, int
             got = None
             search.complete = False
         nodes = search.nodes
+        budget.timed("exact search", t0)
+        if search.timed_out:
+            budget.stop("time limit", "exact search")
         if got is not None:
             return got[0], got[1], "exact", nodes
         if search.complete:
@@ -152,15 +345,50 @@ def _solve(P: Problem, clock: Clock) -> tuple[list[SolvedRoute], float, str, int
                 "no assignment of the cages keeps every ROV's battery at or above "
                 f"{P.rules.min_battery:g} % (move_cost_per_m = {P.move_cost_per_m:g}): "
                 + "; ".join(P.describe_rov(rv) for rv in P.rovs))
+    t0 = time.perf_counter()
     heur = Heuristic(P, clock)
     routes = heur.run()
     nodes += heur.moves
-    return routes, assignment_bound(P, clock.deadline, now=clock.now), "heuristic", nodes
+    budget.stop("time limit", heur.stopped_in)
+    budget.timed("heuristic", t0)
+    t0 = time.perf_counter()
+    lower = assignment_bound(P, clock.deadline, now=clock.now)
+    budget.timed("lower bound", t0)
+    return routes, lower, "heuristic", nodes
+
+
+def _solve_scale(P: Problem, clock: Clock,
+                 budget: _Budget) -> tuple[list[SolvedRoute], float, str, int]:
+    """Routes, lower bound (m), method and moves of the scale mode."""
+    t0 = time.perf_counter()
+    heur = ScaleHeuristic(P, clock)
+    routes = heur.run()
+    budget.stop("time limit", heur.stopped_in)
+    budget.timed("scale heuristic", t0)
+    t0 = time.perf_counter()
+    lower = scale_bound(P, check=clock.over)
+    budget.timed("lower bound", t0)
+    return routes, lower, "scale", heur.moves
+
+
+def _budget_text(budget: _Budget, clock: Clock) -> str:
+    """The explanation's sentence on a budget stop (empty when none)."""
+    if budget.stopped_by == "time limit":
+        limit = clock.deadline - clock.t0
+        return (f" Stopped by the {limit:g} s time limit in the {budget.stopped_in} phase: "
+                "the best valid plan found so far, not proven optimal.")
+    if budget.stopped_by == "memory budget":
+        mem = budget.memory
+        return (f" The dense leg tables would need about {mem.dense_mb:.1f} MiB, over the "
+                f"{mem.limit_mb:g} MiB memory budget: planned in the scale mode instead "
+                f"(about {mem.scale_mb:.1f} MiB), not proven optimal.")
+    return ""
 
 
 def _assemble(P: Problem, routes: list[SolvedRoute], lower: float, method: str, nodes: int,
-              clock: Clock) -> ExactResult:
+              clock: Clock, budget: _Budget | None = None) -> ExactResult:
     """The plan of the routes, its rollout distances and battery, gap and explanation."""
+    t_start = time.perf_counter()
     rov_plans: dict[str, RovPlan] = {}
     per_rov: dict[str, float] = {}
     final_bat: dict[str, float] = {}
@@ -180,13 +408,21 @@ def _assemble(P: Problem, routes: list[SolvedRoute], lower: float, method: str, 
     gap = 0.0 if total <= 0 else max(0.0, (total - lower) / total)
     optimal = method == "exact" and gap <= _OPT_RTOL
     makespan = max(per_rov.values(), default=0.0)
+    wall = clock.now() - clock.t0
+    if budget is None:
+        budget = _Budget(memory_plan(0, 0, 0, math.inf))
+    if wall > clock.deadline - clock.t0 and method != "exact":
+        budget.stop("time limit", "lower bound")
     status = (f"proven optimal (lower bound {lower:.3f} m)" if optimal else
               f"lower bound {lower:.3f} m, gap {100 * gap:.3g} %")
     explanation = (
         "Vehicles: " + "; ".join(P.describe_rov(rv) for rv in P.rovs) + ". Plan: "
         + "; ".join(texts) + f". Total travel {total:.3f} m, makespan {makespan:.3f} m, "
-        + status + f", {method} search, {nodes} nodes."
+        + status + f", {method} search, {nodes} nodes." + _budget_text(budget, clock)
     )
+    budget.timed("assemble", t_start)
+    mem = budget.memory
+    est = mem.dense_mb if mem.dense else mem.scale_mb
     return ExactResult(
         plan=Plan(rov_plans),
         total_distance_m=total,
@@ -196,15 +432,21 @@ def _assemble(P: Problem, routes: list[SolvedRoute], lower: float, method: str, 
         gap=gap,
         optimal=optimal,
         nodes_explored=nodes,
-        wall_time_s=clock.now() - clock.t0,
+        wall_time_s=wall,
         explanation=explanation,
         method=method,
         final_battery=final_bat,
+        stopped_by=budget.stopped_by,
+        stopped_in=budget.stopped_in,
+        memory_limit_mb=mem.limit_mb,
+        memory_estimate_mb=est if math.isfinite(est) else 0.0,
+        phase_s=dict(budget.phase_s),
     )
 
 
 def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
                time_limit_s: float = 10.0, minimize_dockings: bool = True,
+               memory_limit_mb: float = DEFAULT_MEMORY_LIMIT_MB,
                clock: Callable[[], float] = time.perf_counter) -> ExactResult:
     """The valid plan of least total travel distance for a world and a mission intent.
 
@@ -215,14 +457,20 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
     intent : MissionIntent, optional
         What must be done; default :meth:`MissionIntent.inspect_all`.
     time_limit_s : float
-        Time budget (s), > 0. The exact mode stops at the limit with its best plan and a
-        valid lower bound; the heuristic mode uses it for local search.
+        Time budget (s), > 0, read in every phase. The exact mode stops at the limit with its
+        best plan and a valid lower bound; the heuristic and scale modes share it among their
+        steps. A plan cut short says so (``stopped_by``, ``stopped_in``, the explanation).
     minimize_dockings : bool
         When True (default) and ``move_cost_per_m == 0``, the fleet's number of intermediate
         dockings is minimised first and the distance second (RULES soft rule "no docking that
         is not needed", read at mission level: CASES S2 docks only at the end); the bound and
         ``optimal`` then refer to plans with that least number of dockings. False: distance
         only.
+    memory_limit_mb : float
+        Memory budget of the planner's own structures (MiB), > 0; default
+        :data:`DEFAULT_MEMORY_LIMIT_MB`. Estimated from the sizes before allocating
+        (:func:`memory_plan`): dense tables when they fit, else the scale mode, else
+        :class:`PlanningBudgetExceeded`.
     clock : callable
         Time source (s) every time check reads; default the wall clock
         (:func:`time.perf_counter`). Tests pass a fake clock to check the time limit.
@@ -235,16 +483,46 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
     ------
     InfeasibleMission
         No plan passes the hard rules (the reason names the ROV/cage and the limit).
+    PlanningBudgetExceeded
+        Even the scale mode would need more memory than ``memory_limit_mb``.
     ValueError
-        ``time_limit_s`` is not a positive finite number.
+        ``time_limit_s`` or ``memory_limit_mb`` is not a positive finite number.
     """
     if not (isinstance(time_limit_s, int | float) and math.isfinite(time_limit_s)
             and time_limit_s > 0):
         raise ValueError(f"time_limit_s = {time_limit_s!r}: must be a finite number > 0 s")
-    budget = Clock(float(time_limit_s), clock)
+    if not (isinstance(memory_limit_mb, int | float) and not isinstance(memory_limit_mb, bool)
+            and math.isfinite(memory_limit_mb) and memory_limit_mb > 0):
+        raise ValueError(
+            f"memory_limit_mb = {memory_limit_mb!r}: must be a finite number > 0 MiB")
+    clk = Clock(float(time_limit_s), clock)
     if intent is None:
         intent = MissionIntent.inspect_all(scenario)
-    P = Problem(scenario, intent, bool(minimize_dockings))
+    t0 = time.perf_counter()
+    sizes = (len(intent.cages), len(scenario.rovs), len(scenario.docking_stations))
+    mem = memory_plan(*sizes, memory_limit_mb)  # raises before anything is allocated
+    P = Problem(scenario, intent, bool(minimize_dockings), lazy_rows=mem.lazy_rows)
     precheck(P)
-    routes, lower, method, nodes = _solve(P, budget)
-    return _assemble(P, routes, lower, method, nodes, budget)
+    budget = _Budget(mem)
+    if sizes[0] <= DENSE_MAX_CAGES:
+        mem = memory_plan(*sizes, memory_limit_mb, _ordered_sequence_count(P))
+        budget.memory = mem
+        if mem.dense:
+            def check() -> None:
+                if clk.over():
+                    raise _OutOfTime
+
+            try:
+                P.densify(check)
+            except _OutOfTime:
+                budget.stop("time limit", "tables")
+                budget.memory = mem = MemoryPlan(False, mem.dense_mb, mem.scale_mb,
+                                                 mem.lazy_rows, mem.limit_mb)
+        else:
+            budget.stop("memory budget", "dense tables")
+    budget.timed("tables", t0)
+    if P.dense:
+        routes, lower, method, nodes = _solve(P, clk, budget)
+    else:
+        routes, lower, method, nodes = _solve_scale(P, clk, budget)
+    return _assemble(P, routes, lower, method, nodes, clk, budget)

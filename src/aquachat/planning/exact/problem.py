@@ -15,7 +15,10 @@ inner loops, where tuple indexing is about twice as fast as numpy element access
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import Any
 
 from aquachat.planning.controllability import is_capable, lost_dofs
 from aquachat.planning.docking import forced_stations
@@ -28,11 +31,15 @@ __all__ = [
     "LowerBoundLegs",
     "Problem",
     "RovSpec",
+    "dense_table_bytes",
+    "lazy_row_bytes",
     "precheck",
+    "station_table_bytes",
 ]
 
 #: Stand-in for "no limit" in inspection counts (a count no route reaches).
 UNLIMITED = 10**6
+_CHECK_EVERY = 65_536  # table entries between two deadline checks while building the tables
 
 
 class InfeasibleMission(ValueError):
@@ -153,22 +160,45 @@ def _freeze(nested: list) -> tuple:
     return tuple(_freeze(x) if isinstance(x, list) else x for x in nested)
 
 
-def _lower_bound_legs(cage_xy: list[tuple[float, float]],
-                      z_entry: list[tuple[float, float]], z_exit: list[tuple[float, float]],
-                      station_xy: list[tuple[float, float]], standoff: float) -> LowerBoundLegs:
-    """The tables of :class:`LowerBoundLegs` (m) for circles of radius ``standoff``."""
-    n, ns, r = len(cage_xy), len(station_xy), standoff
-    cage_cage = [[[[math.inf, math.inf] for _ in range(n)] for _ in range(2)] for _ in range(n)]
-    for i in range(n):
+def _cage_cage_row(i: int, cage_xy: list[tuple[float, float]],
+                   z_entry: list[tuple[float, float]], z_exit: list[tuple[float, float]],
+                   r: float) -> list[list[list[float]]]:
+    """``[di][j][dj]``: lower-bound legs (m) from the exit of cage ``i`` to every entry."""
+    n = len(cage_xy)
+    row = [[[math.inf, math.inf] for _ in range(n)] for _ in range(2)]
+    for j in range(n):
+        if i == j:
+            continue
+        dc = math.dist(cage_xy[i], cage_xy[j])
+        g = dc - 2 * r if dc >= 2 * r else 0.0
+        for di in range(2):
+            for dj in range(2):
+                dz = z_exit[i][di] - z_entry[j][dj]
+                row[di][j][dj] = math.sqrt(g * g + dz * dz)
+    return row
+
+
+def _via_dock_rows(i: int, cage_station: list, station_cage: list, n: int,
+                   ns: int) -> tuple[list[list[list[float]]], list[list[list[int]]]]:
+    """``[di][j][dj]``: the least exit ``(i, di)`` -> station -> entry ``(j, dj)`` legs (m) and
+    that station's index."""
+    via = [[[math.inf, math.inf] for _ in range(n)] for _ in range(2)]
+    via_station = [[[0, 0] for _ in range(n)] for _ in range(2)]
+    for di in range(2):
+        out_i = cage_station[i][di]
         for j in range(n):
-            if i == j:
-                continue
-            dc = math.dist(cage_xy[i], cage_xy[j])
-            g = dc - 2 * r if dc >= 2 * r else 0.0
-            for di in range(2):
-                for dj in range(2):
-                    dz = z_exit[i][di] - z_entry[j][dj]
-                    cage_cage[i][di][j][dj] = math.sqrt(g * g + dz * dz)
+            for dj in range(2):
+                s_best = min(range(ns), key=lambda q: out_i[q] + station_cage[q][j][dj])
+                via[di][j][dj] = out_i[s_best] + station_cage[s_best][j][dj]
+                via_station[di][j][dj] = s_best
+    return via, via_station
+
+
+def _station_legs(cage_xy: list[tuple[float, float]], z_entry: list[tuple[float, float]],
+                  z_exit: list[tuple[float, float]], station_xy: list[tuple[float, float]],
+                  r: float) -> tuple[list, list]:
+    """``cage_station[i][d][s]`` and ``station_cage[s][i][d]`` lower-bound legs (m)."""
+    n, ns = len(cage_xy), len(station_xy)
     cage_station = [[[0.0] * ns for _ in range(2)] for _ in range(n)]
     station_cage = [[[0.0, 0.0] for _ in range(n)] for _ in range(ns)]
     for i in range(n):
@@ -177,23 +207,135 @@ def _lower_bound_legs(cage_xy: list[tuple[float, float]],
             for d in range(2):
                 cage_station[i][d][s] = math.hypot(h, z_exit[i][d])
                 station_cage[s][i][d] = math.hypot(h, z_entry[i][d])
-    station_station = [[math.dist(a, b) for b in station_xy] for a in station_xy]
-    via = [[[[math.inf, math.inf] for _ in range(n)] for _ in range(2)] for _ in range(n)]
-    via_station = [[[[0, 0] for _ in range(n)] for _ in range(2)] for _ in range(n)]
+    return cage_station, station_cage
+
+
+def dense_table_bytes(n_cages: int, n_stations: int) -> int:
+    """Estimated memory (bytes) of the dense :class:`LowerBoundLegs` tables: ``4 n^2`` entries
+    in each of ``cage_cage`` and ``via_dock`` (a float object and a tuple slot each, 32 B),
+    ``4 n^2`` small-int slots of ``via_dock_station`` (8 B) and the tuple headers, plus the
+    ``O(n * n_stations)`` station tables."""
+    n, ns = int(n_cages), int(n_stations)
+    return 4 * n * n * (32 + 32 + 8) + 3 * 2 * n * n * 72 + station_table_bytes(n, ns)
+
+
+def station_table_bytes(n_cages: int, n_stations: int) -> int:
+    """Estimated memory (bytes) of the station tables (``4 n * n_stations`` floats, 32 B each,
+    and their lists)."""
+    n, ns = int(n_cages), int(n_stations)
+    return 4 * n * ns * 32 + 6 * n * 72 + ns * ns * 32
+
+
+def _lower_bound_legs(cage_xy: list[tuple[float, float]],
+                      z_entry: list[tuple[float, float]], z_exit: list[tuple[float, float]],
+                      station_xy: list[tuple[float, float]], standoff: float,
+                      check: Callable[[], None] | None = None) -> LowerBoundLegs:
+    """The tables of :class:`LowerBoundLegs` (m) for circles of radius ``standoff``.
+
+    ``check`` (optional) is called every :data:`_CHECK_EVERY` table entries or so (it raises
+    to stop the build, e.g. at the planner's deadline)."""
+    n, ns, r = len(cage_xy), len(station_xy), standoff
+    every = max(1, _CHECK_EVERY // max(1, 4 * n * (ns + 1)))
+    cage_cage = []
     for i in range(n):
-        for di in range(2):
-            out_i = cage_station[i][di]
-            for j in range(n):
-                for dj in range(2):
-                    s_best = min(range(ns), key=lambda q: out_i[q] + station_cage[q][j][dj])
-                    via[i][di][j][dj] = out_i[s_best] + station_cage[s_best][j][dj]
-                    via_station[i][di][j][dj] = s_best
+        if check is not None and i % every == every - 1:
+            check()
+        cage_cage.append(_cage_cage_row(i, cage_xy, z_entry, z_exit, r))
+    cage_station, station_cage = _station_legs(cage_xy, z_entry, z_exit, station_xy, r)
+    station_station = [[math.dist(a, b) for b in station_xy] for a in station_xy]
+    via, via_station = [], []
+    for i in range(n):
+        if check is not None and i % every == every - 1:
+            check()
+        row, srow = _via_dock_rows(i, cage_station, station_cage, n, ns)
+        via.append(row)
+        via_station.append(srow)
     return LowerBoundLegs(_freeze(cage_cage), _freeze(cage_station), _freeze(station_cage),
                           _freeze(station_station), _freeze(via), _freeze(via_station))
 
 
+class _LazyRows:
+    """Rows ``[i]`` of an ``n x ...`` leg table computed on first use by ``make(i)`` (the
+    same code as the dense tables, so the same values) and kept in a least-recently-used
+    cache of at most ``max_rows`` rows."""
+
+    def __init__(self, n: int, make: Callable[[int], Any], max_rows: int):
+        self.n = n
+        self.make = make
+        self.max_rows = max(1, int(max_rows))
+        self.cache: OrderedDict[int, Any] = OrderedDict()
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __getitem__(self, i: int) -> Any:
+        row = self.cache.get(i)
+        if row is None:
+            if not 0 <= i < self.n:
+                raise IndexError(i)
+            row = self.make(i)
+            self.cache[i] = row
+            if len(self.cache) > self.max_rows:
+                self.cache.popitem(last=False)
+        else:
+            self.cache.move_to_end(i)
+        return row
+
+
+class _RowView:
+    """Item ``k`` of every row of a :class:`_LazyRows` whose rows are tuples."""
+
+    def __init__(self, rows: _LazyRows, k: int):
+        self.rows, self.k = rows, k
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def __getitem__(self, i: int) -> Any:
+        return self.rows[i][self.k]
+
+
+def lazy_row_bytes(n_cages: int) -> int:
+    """Estimated memory (bytes) of one cached row of each lazy ``n x ...`` table
+    (``cage_cage``, ``via_dock``, ``via_dock_station``: ``4 n`` entries each)."""
+    n = int(n_cages)
+    return 4 * n * (32 + 32 + 8) + 3 * 2 * n * 72
+
+
+def _lazy_lower_bound_legs(cage_xy: list[tuple[float, float]],
+                           z_entry: list[tuple[float, float]],
+                           z_exit: list[tuple[float, float]],
+                           station_xy: list[tuple[float, float]], standoff: float,
+                           max_rows: int) -> LowerBoundLegs:
+    """:class:`LowerBoundLegs` whose ``n x n`` tables are computed row by row on demand
+    (:class:`_LazyRows`, at most ``max_rows`` rows of each kept); the station tables are
+    dense (``O(n * n_stations)``). Values are those of :func:`_lower_bound_legs`."""
+    n, ns, r = len(cage_xy), len(station_xy), standoff
+    cage_station, station_cage = _station_legs(cage_xy, z_entry, z_exit, station_xy, r)
+    cage_station_t, station_cage_t = _freeze(cage_station), _freeze(station_cage)
+    station_station = _freeze([[math.dist(a, b) for b in station_xy] for a in station_xy])
+    cage_cage = _LazyRows(n, lambda i: _freeze(_cage_cage_row(i, cage_xy, z_entry, z_exit, r)),
+                          max_rows)
+    via_pairs = _LazyRows(n, lambda i: tuple(
+        _freeze(t) for t in _via_dock_rows(i, cage_station_t, station_cage_t, n, ns)), max_rows)
+    via, via_station = _RowView(via_pairs, 0), _RowView(via_pairs, 1)
+    return LowerBoundLegs(cage_cage, cage_station_t, station_cage_t,  # type: ignore[arg-type]
+                          station_station, via, via_station)  # type: ignore[arg-type]
+
+
 class Problem:
     """One world and intent as the exact planner reads them.
+
+    Parameters
+    ----------
+    scenario, intent, min_dockings
+        The world, the intent and whether dockings are minimised first.
+    lazy_rows : int, optional
+        None (default): dense leg tables. Else the ``n x n`` tables are computed per row on
+        demand, at most this many rows of each kept (:func:`lazy_row_bytes` bytes per row).
+    check : callable, optional
+        Called now and then while the dense tables are built; it raises to stop the build
+        (the planner's deadline).
 
     Attributes
     ----------
@@ -219,12 +361,17 @@ class Problem:
     rovs_per_station : int
         Most ROVs that may end at one station (1 while #ROVs <= #stations).
     legs : LowerBoundLegs
-        Lower-bound leg lengths (m).
+        Lower-bound leg lengths (m): dense tables, or (``lazy_rows`` given) the ``n x n``
+        tables computed row by row on demand with at most ``lazy_rows`` rows cached (same
+        values).
+    dense : bool
+        True when the tables are dense.
     rovs : list of RovSpec
         The world's ROVs, in world order.
     """
 
-    def __init__(self, scenario: Scenario, intent: MissionIntent, min_dockings: bool = True):
+    def __init__(self, scenario: Scenario, intent: MissionIntent, min_dockings: bool = True,
+                 *, lazy_rows: int | None = None, check: Callable[[], None] | None = None):
         self.scenario = scenario
         self.min_dockings = min_dockings
         self.intent = intent
@@ -244,14 +391,28 @@ class Problem:
         nr = len(scenario.rovs)
         self.rovs_per_station = (1 if nr <= self.n_stations
                                  else math.ceil(nr / self.n_stations))
-        self.legs = _lower_bound_legs(self.cage_xy, self.cage_z_entry, self.cage_z_exit,
-                                      self.station_xy, self.standoff_m)
+        if lazy_rows is None:
+            self.legs = _lower_bound_legs(self.cage_xy, self.cage_z_entry, self.cage_z_exit,
+                                          self.station_xy, self.standoff_m, check)
+        else:
+            self.legs = _lazy_lower_bound_legs(self.cage_xy, self.cage_z_entry,
+                                               self.cage_z_exit, self.station_xy,
+                                               self.standoff_m, lazy_rows)
+        self.dense = lazy_rows is None
         forced = forced_stations(scenario)
         self.rovs = [
             replace(r, forced_station=self.station_ids.index(forced[r.id][0]))
             if r.id in forced else r
             for r in (self._rov(rv) for rv in scenario.rovs)
         ]
+
+    def densify(self, check: Callable[[], None] | None = None) -> None:
+        """Replace lazy leg tables by the dense ones (same values); ``check`` as for the
+        constructor (when it raises, the lazy tables stay)."""
+        if not self.dense:
+            self.legs = _lower_bound_legs(self.cage_xy, self.cage_z_entry, self.cage_z_exit,
+                                          self.station_xy, self.standoff_m, check)
+            self.dense = True
 
     def _start_inspections(self, start_battery: float) -> int:
         """Inspections an ROV can make on its start charge (-1: it may not even move)."""

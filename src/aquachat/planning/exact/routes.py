@@ -45,7 +45,7 @@ and the exact planner reports the remaining gap.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from aquachat.planning.exact.problem import Problem, RovSpec
@@ -70,6 +70,7 @@ __all__ = [
 ]
 
 _GRID = 48
+_STOP_EVERY = 256  # nodes of a sweep between two reads of refine_route's stop
 _TWO_PI = 2.0 * math.pi
 
 
@@ -258,7 +259,8 @@ def _fw_lower_bound(nodes: Sequence[RouteNode], th: list[float], length: float) 
     return length - gap
 
 
-def refine_route(nodes: Sequence[RouteNode], *, max_sweeps: int = 400) -> RefinedRoute:
+def refine_route(nodes: Sequence[RouteNode], *, max_sweeps: int = 400,
+                 stop: Callable[[], bool] | None = None) -> RefinedRoute:
     """Optimise the inspection-point angles of a fixed route (see the module docstring).
 
     Parameters
@@ -268,6 +270,10 @@ def refine_route(nodes: Sequence[RouteNode], *, max_sweeps: int = 400) -> Refine
         points (stations, m).
     max_sweeps : int
         Cap on coordinate-descent sweeps.
+    stop : callable, optional
+        Read before every sweep and every :data:`_STOP_EVERY` nodes within one; when it
+        returns True the refinement ends with the angles reached (each a point on its circle,
+        so the route stays valid; ``sweeps`` counts the sweeps begun). None: never stop.
 
     Returns
     -------
@@ -294,8 +300,12 @@ def refine_route(nodes: Sequence[RouteNode], *, max_sweeps: int = 400) -> Refine
     length = route_length(nodes, [0.0 if math.isnan(t) else t for t in th])
     sweeps = 0
     for sweep in range(max_sweeps):
+        if stop is not None and stop():
+            break
         sweeps = sweep + 1
-        for i in cage_idx:
+        for k, i in enumerate(cage_idx):
+            if stop is not None and k % _STOP_EVERY == _STOP_EVERY - 1 and stop():
+                break
             v = nodes[i]
             assert isinstance(v, CageVisit)
             args = _neighbours(nodes, th, i)

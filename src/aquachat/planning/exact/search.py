@@ -77,6 +77,8 @@ class ExactSearch:
         Per ROV: cage subset -> least bound per final station (m) over its sequences.
     complete : bool
         False when the time limit or the split cap cut the search short.
+    timed_out : bool
+        True when the time limit cut it short.
     """
 
     def __init__(self, P: Problem, clock: Clock):
@@ -87,6 +89,7 @@ class ExactSearch:
         self.table: list[dict[frozenset[int], list[float]]] = []
         self.memo: dict[tuple[int, frozenset[int], int], tuple[SolvedRoute | None, float]] = {}
         self.complete = True
+        self.timed_out = False
 
     def build_tables(self) -> None:
         """Score every admissible sequence of every ROV (:attr:`seqs`, :attr:`table`)."""
@@ -130,6 +133,7 @@ class ExactSearch:
                 break
             if self.clock.over():
                 self.complete = False
+                self.timed_out = True
                 lower = min(lower, bound)
                 break
             for pbound, stops in enumerate_patterns(P, rv, seq, f, ub):
@@ -212,6 +216,7 @@ class ExactSearch:
                 break
             if self.clock.over():
                 self.complete = False
+                self.timed_out = True
                 lower = min(lower, bound)
                 break
             parts = []
