@@ -455,6 +455,12 @@ class MissionRun:
         return self.result.failure
 
     @property
+    def warnings(self) -> tuple[str, ...]:
+        """What the operator should know that did not stop the run (a fault scheduled outside
+        the mission's span: it is recorded as ``not reached`` in ``faults.json``)."""
+        return self.result.warnings
+
+    @property
     def config(self) -> MissionConfig:
         """The executor settings of the run."""
         return self.run_config.mission
