@@ -272,6 +272,7 @@ def plan(
     approach: str = "exact",
     llm: str | None = None,
     time_limit_s: float = 10.0,
+    memory_limit_mb: float | None = None,
     **options: Any,
 ) -> PlanResult:
     """Turn an instruction into a validated plan.
@@ -290,7 +291,12 @@ def plan(
         ``"local:PATH"``, ``"replay:FILE"``); made with :func:`aquachat.llm.make_client`
         (``transcript=`` in ``options`` goes to it).
     time_limit_s : float
-        Exact planner time limit, s.
+        Exact planner time limit, s: at any size it returns the best valid plan found by then
+        (``result.exact.stopped_by``).
+    memory_limit_mb : float, optional
+        Exact planner memory budget, MiB (``approach="exact"`` only; None: 2048). A world even
+        the planner's scale mode cannot plan within it is refused (:class:`InputError`,
+        ``param="memory_limit_mb"``).
     **options
         Passed to the approach (e.g. ``intent=`` to plan a given intent).
 
@@ -305,10 +311,18 @@ def plan(
     InstructionRefused, MissionInfeasible, InputError, InternalError
     """
     from aquachat.approaches import ApproachError, PlannerInternalError, plan_instruction
-    from aquachat.planning.exact import InfeasibleMission
+    from aquachat.planning.exact import InfeasibleMission, PlanningBudgetExceeded
     from aquachat.planning.intent import IntentError
 
     world = load_scenario(scenario)
+    if memory_limit_mb is not None:
+        if approach != "exact":
+            raise InputError(f"memory_limit_mb: applies to the exact approach only, not "
+                             f"{approach!r}", param="memory_limit_mb")
+        if not (isinstance(memory_limit_mb, int | float) and 0 < memory_limit_mb < float("inf")):
+            raise InputError(f"memory_limit_mb: value {memory_limit_mb!r}: must be a finite "
+                             "number > 0 MiB", param="memory_limit_mb")
+        options["memory_limit_mb"] = memory_limit_mb
     if llm is not None:
         from aquachat.llm import make_client
 
@@ -323,6 +337,8 @@ def plan(
         raise InstructionRefused(err.reason) from err
     except InfeasibleMission as err:
         raise MissionInfeasible(str(err)) from err
+    except PlanningBudgetExceeded as err:
+        raise InputError(f"memory_limit_mb: {err.reason}", param="memory_limit_mb") from err
     except PlannerInternalError as err:
         raise InternalError(str(err), err.report) from err
     except ApproachError as err:

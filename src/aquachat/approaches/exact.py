@@ -20,6 +20,7 @@ def plan_with_exact(
     *,
     intent: MissionIntent | None = None,
     time_limit_s: float = 10.0,
+    memory_limit_mb: float | None = None,
 ) -> PlanResult:
     """Read the instruction with the rule-based interpreter, plan it exactly, validate it.
 
@@ -32,6 +33,8 @@ def plan_with_exact(
         Plan this intent instead of interpreting the instruction.
     time_limit_s : float
         Exact planner time limit (s).
+    memory_limit_mb : float, optional
+        Exact planner memory budget (MiB); None: its default.
 
     Returns
     -------
@@ -53,7 +56,8 @@ def plan_with_exact(
     if intent is None:
         read = interpret_with_notes(instruction, scenario)
         intent, notes, read_by = read.intent, tuple(read.notes), "interpreter"
-    exact = plan_exact(scenario, intent, time_limit_s=time_limit_s)
+    memory = {} if memory_limit_mb is None else {"memory_limit_mb": memory_limit_mb}
+    exact = plan_exact(scenario, intent, time_limit_s=time_limit_s, **memory)
     report = validate_plan(exact.plan, scenario, intent)
     if not report.valid:
         raise PlannerInternalError(

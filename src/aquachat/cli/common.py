@@ -58,6 +58,7 @@ OPTION_FLAGS: dict[str, str] = {
     "approach": "--approach",
     "llm": "--llm",
     "replanner": "--replanner",
+    "memory_limit_mb": "--memory-limit-mb",
 }
 """API argument -> the CLI option that spells it, for messages that name the argument."""
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -26,10 +26,24 @@ from aquachat.cli.llm import (
     print_approach_summary,
 )
 
-__all__ = ["plan_cmd", "register", "validate_cmd"]
+if TYPE_CHECKING:
+    from aquachat.planning.plan import Plan
+    from aquachat.planning.validator import ValidationReport
+
+__all__ = ["TABLE_MAX_ACTIONS", "plan_cmd", "register", "validate_cmd"]
+
+#: Most plan actions printed as tables; a larger plan is summarised one line per ROV (the full
+#: plan with --json or --out): rich needs about 2 ms per table row.
+TABLE_MAX_ACTIONS = 2000
 
 TimeLimitOpt = Annotated[
-    float, typer.Option("--time-limit", min=0.01, help="Planner time limit (s).")
+    float, typer.Option("--time-limit", min=0.01, help="Planner time limit (s): at any size "
+                        "the best valid plan found by then (the output says when it stopped).")
+]
+MemoryLimitOpt = Annotated[
+    float | None, typer.Option("--memory-limit-mb", min=1.0, help="Planner memory budget "
+                               "(MiB, exact approach; default 2048): larger worlds are planned "
+                               "in its scale mode, or refused (exit 2) when even that won't fit.")
 ]
 
 
@@ -46,6 +60,7 @@ def plan_cmd(
         typer.Option("--out", "-o", help="Also write the paper-JSON plan to this file."),
     ] = None,
     time_limit: TimeLimitOpt = 10.0,
+    memory_limit_mb: MemoryLimitOpt = None,
     approach: ApproachOpt = "exact",
     llm: LLMOpt = None,
     transcript: TranscriptOpt = None,
@@ -66,7 +81,8 @@ def plan_cmd(
     options = approach_options(approach, llm, transcript, fallback, repair, rounds, operator)
     with api_errors():
         world = api.load_scenario(scenario)
-        result = api.plan(instruction, world, time_limit_s=time_limit, **options)
+        result = api.plan(instruction, world, time_limit_s=time_limit,
+                          memory_limit_mb=memory_limit_mb, **options)
     if not result.valid:
         if result.plan is not None and result.report is not None:
             print_plan(result.plan, result.report)
@@ -88,7 +104,10 @@ def plan_cmd(
             for span in explain(instruction, world):
                 words = f"'{span.text}'" if span.text else "(the whole instruction)"
                 out.print(f"  {words} -> {span.part}", markup=False, highlight=False)
-    print_plan(result.plan, result.report)
+    if sum(len(rp.actions) for rp in result.plan.rovs.values()) > TABLE_MAX_ACTIONS:
+        _print_plan_summary(result.plan, result.report)
+    else:
+        print_plan(result.plan, result.report)
     exact = result.exact
     if exact is not None:
         gap = "proven optimal" if exact.optimal else f"gap {100 * exact.gap:.2f} %"
@@ -96,7 +115,25 @@ def plan_cmd(
             f"total travel {exact.total_distance_m:.2f} m (lower bound "
             f"{exact.lower_bound_m:.2f} m, {gap}), planned in {1000 * exact.wall_time_s:.1f} ms"
         )
+        if exact.stopped_by:
+            out.print(f"stopped by the {exact.stopped_by} ({exact.stopped_in}): the best valid "
+                      f"plan found so far ({exact.method} mode), not proven optimal")
     print_approach_summary(result)
+
+
+def _print_plan_summary(plan: Plan, report: ValidationReport) -> None:
+    """One line per ROV (actions, cages, dockings, final station) and the validation text."""
+    from aquachat.planning.plan import MoveTo
+
+    n = sum(len(rp.actions) for rp in plan.rovs.values())
+    out.print(f"{n} actions (over {TABLE_MAX_ACTIONS}: one line per ROV; --json or --out for "
+              "the whole plan)", markup=False)
+    for rov, rp in plan.items():
+        docks = sum(1 for a in rp.actions[:-1] if isinstance(a, MoveTo) and a.is_docking)
+        out.print(f"{rov}: {len(rp.actions)} actions, {len(rp.inspected)} cages inspected, "
+                  f"{docks} intermediate docking(s), ends at {rp.final_target or 'its start'}; "
+                  f"battery {rp.battery_status} ({rp.thruster_status})", markup=False)
+    out.print(report.to_text(), markup=False)
 
 
 def validate_cmd(

@@ -77,6 +77,15 @@ large instances stays wide (about 31 % on the 10 x 50 x 4 benchmark) even where 
 close to optimal (the heuristic matches the proven optimum on the 3 x 6 x 2 benchmark worlds;
 see ``benchmarks/bench_planner.py``).
 
+*Scale mode* (more than :data:`~aquachat.planning.exact.planner.DENSE_MAX_CAGES` cages, or
+dense tables over the memory budget): :mod:`~aquachat.planning.exact.scale`, ``O(n log n)``
+time and ``O(n (#ROVs + #stations))`` memory, a wide but valid bound.
+
+Budgets: ``time_limit_s`` is read in every phase and ``memory_limit_mb`` is checked against an
+estimate from the sizes before anything is allocated; a plan cut short says so
+(``ExactResult.stopped_by``/``stopped_in`` and the explanation), and a budget even the scale
+mode cannot meet raises :class:`PlanningBudgetExceeded`.
+
 Deterministic: no randomness at all (orders, ties and iteration are fixed by the input order);
 the only source of variation is the time limit, when it stops a search before it converges
 (every time check reads the clock passed to :func:`plan_exact`).
@@ -87,15 +96,23 @@ Modules
 :mod:`~aquachat.planning.exact.routes` (stops, route geometry and refinement),
 :mod:`~aquachat.planning.exact.patterns` (docking dynamic programme, patterns),
 :mod:`~aquachat.planning.exact.search` (exact mode), :mod:`~aquachat.planning.exact.heuristic`
-(heuristic mode), :mod:`~aquachat.planning.exact.bounds` (lower bounds),
+(heuristic mode), :mod:`~aquachat.planning.exact.scale` (scale mode),
+:mod:`~aquachat.planning.exact.bounds` (lower bounds),
 :mod:`~aquachat.planning.exact.planner` (:func:`plan_exact`),
-:mod:`~aquachat.planning.exact.instances` (random worlds). The re-exported
+:mod:`~aquachat.planning.exact.instances` (random and large well-spaced worlds). The re-exported
 :data:`EXACT_MAX_SEQUENCES` is a copy: to force the heuristic mode, set it on
 :mod:`~aquachat.planning.exact.planner`.
 """
 
-from aquachat.planning.exact.instances import random_instance
-from aquachat.planning.exact.planner import EXACT_MAX_SEQUENCES, ExactResult, plan_exact
+from aquachat.planning.exact.instances import random_instance, scale_instance
+from aquachat.planning.exact.planner import (
+    DEFAULT_MEMORY_LIMIT_MB,
+    DENSE_MAX_CAGES,
+    EXACT_MAX_SEQUENCES,
+    ExactResult,
+    PlanningBudgetExceeded,
+    plan_exact,
+)
 from aquachat.planning.exact.problem import InfeasibleMission
 from aquachat.planning.exact.routes import (
     CageVisit,
@@ -109,11 +126,14 @@ from aquachat.planning.exact.routes import (
 )
 
 __all__ = [
+    "DEFAULT_MEMORY_LIMIT_MB",
+    "DENSE_MAX_CAGES",
     "EXACT_MAX_SEQUENCES",
     "CageVisit",
     "ExactResult",
     "FixedPoint",
     "InfeasibleMission",
+    "PlanningBudgetExceeded",
     "RefinedRoute",
     "RouteNode",
     "RouteStop",
@@ -122,4 +142,5 @@ __all__ = [
     "random_instance",
     "refine_route",
     "route_length",
+    "scale_instance",
 ]
