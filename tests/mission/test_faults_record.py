@@ -115,6 +115,7 @@ def test_a_fault_after_the_plan_s_end_is_warned_in_the_api() -> None:
                        config=MissionConfig.quick(), seed=1)
     assert run.success
     (w,) = run.result.warnings
+    assert run.warnings == run.result.warnings
     assert "ROV2:T1@5000s" in w and "estimated end" in w
     (row,) = run.result.fault_record["schedule"]  # type: ignore[index]
     assert row["status"] == "not reached" and row["reason"].startswith("after the run ended")

@@ -174,6 +174,34 @@ def test_a_diverged_vehicle_is_stranded_and_the_others_dock(
     assert r.sim_time_s > 31.0
 
 
+class _ShovePhysics(Physics):
+    """The plant, with vehicle 0 shoved once to 0.1 m from cage_1's net at ``SHOVE_AT_S``."""
+
+    SHOVE_AT_S = 30.0
+
+    def step(self, *args, **kwargs):  # noqa: ANN002, ANN003, ANN201
+        if self.n > 1 and not getattr(self, "_shoved", False) and self.time >= self.SHOVE_AT_S:
+            self._shoved = True
+            self.eta[0, :3] = [0.0, 2.6, 1.0]  # NED: scenario (2.6, 0, -1), cage_1 radius 2.5
+        return super().step(*args, **kwargs)
+
+
+def test_a_net_touched_fails_the_mission_and_every_rov_is_brought_home(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(executor_module, "Physics", _ShovePhysics)
+    world = builtin_scenario("paper-final")
+    plan = plan_exact(world).plan
+    r = run_mission(world, plan, rng=np.random.default_rng(4), config=MissionConfig.quick())
+    assert not r.success and (r.failure or "").startswith("collision at t = 30.")
+    assert "ROV1 touched the net of cage_1" in (r.failure or "")
+    (hit,) = [e for e in r.events_of("collision", "ROV1") if e.data.get("cage") == "cage_1"]
+    assert hit.data["clearance_m"] < 0.23
+    assert r.failsafe is not None and r.failsafe["t_s"] == pytest.approx(hit.t)
+    for rov in r.rovs:
+        assert_at_station(r, rov)
+    assert all(o.failsafe for o in r.rovs.values())
+
+
 # ------------------------------------------------------------------ other ways to be stranded
 def test_no_path_to_any_station_strands_with_the_reason() -> None:
     world = tiny_world()

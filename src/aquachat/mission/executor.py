@@ -31,8 +31,13 @@ Actions (documented choices)
   ``recharge_time_s`` (default 0: instant) and continues. At its final station the ROV is *done*:
   it is parked (on the charger, state frozen, no thrust; ``park_when_done``) until the mission
   ends or a replan gives it new work.
-- The mission ends when every ROV is done (or idle with an empty plan), when ``max_time_s`` is
-  reached, or when a replan fails or the simulation diverges (then ``success`` is False).
+- The mission ends when every ROV is done (or idle with an empty plan) or stranded, or when
+  ``max_time_s`` is reached (ROVs still out are then stranded). A failure -- a replan refused or
+  invalid, no path after the blocked-path replans, a vehicle whose simulation diverged, a net or
+  another ROV touched -- does not stop the simulation: the failsafe
+  (:mod:`aquachat.mission.failsafe`) brings every ROV that can still move to the nearest
+  reachable station and the run goes on until they are docked or stranded (``success`` is
+  False, the first failure is ``failure``, each ROV's end is :attr:`RovOutcome.status`).
 
 Faults, detection, battery
 --------------------------
