@@ -273,6 +273,9 @@ def run(
         float | None, typer.Option("--control-duration", min=0.1,
                                    help="Simulated s of each control case (default: whole "
                                    "helix).")] = None,
+    llm_timeout: Annotated[
+        float, typer.Option("--llm-timeout", min=1.0, help="Per-request model timeout, s.")
+    ] = 120.0,
     json_out: Annotated[bool, typer.Option("--json", help="Print the summaries as JSON.")] = False,
 ) -> None:
     """Run an experiment sweep: one recorded row per (case, approach, model, run, seed);
@@ -293,7 +296,8 @@ def run(
         jobs = plan_jobs(exp, _split(approach) or None, _split(llm), runs=runs, seed=seed,
                          cases=_split(cases) or None, execute=execute, quick=quick,
                          rounds=rounds, repair=repair, max_tokens=max_tokens,
-                         temperature=temperature, control_duration_s=control_duration)
+                         temperature=temperature, control_duration_s=control_duration,
+                         llm_timeout_s=llm_timeout)
     except (KeyError, ValueError) as err:
         typer.echo(f"error: {err.args[0] if err.args else err}", err=True)
         raise typer.Exit(2) from None

@@ -99,6 +99,8 @@ class Job:
         Exact planner time limit, s.
     control_duration_s : float or None
         Simulated seconds of a control case (None: the whole helix).
+    llm_timeout_s : float
+        Per-request timeout of the model client, s (a generation deadline for ``local``).
     """
 
     experiment: str
@@ -115,6 +117,7 @@ class Job:
     temperature: float | None = None
     time_limit_s: float = 10.0
     control_duration_s: float | None = None
+    llm_timeout_s: float = 120.0
 
     @property
     def key(self) -> str:
@@ -252,7 +255,8 @@ def _plan_case(job: Job, case: ExperimentCase, world: Scenario) -> dict[str, Any
     try:
         if job.llm is not None:
             recorder = RecordingClient(make_client(
-                replay_transcript_path(job.llm, job.case, job.approach)))
+                replay_transcript_path(job.llm, job.case, job.approach),
+                timeout_s=job.llm_timeout_s))
             opts["client"] = recorder
         assert case.instruction is not None
         result = plan_instruction(case.instruction, world, job.approach, **opts)
