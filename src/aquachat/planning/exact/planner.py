@@ -227,7 +227,7 @@ def memory_plan(n_cages: int, n_rovs: int, n_stations: int, limit_mb: float,
             "memory", scale_min / _MIB, float(limit_mb),
             f"the planner needs about {scale_min / _MIB:.1f} MiB for {n} cages, {nr} ROVs and "
             f"{ns} stations even in its scale mode, over the memory budget of "
-            f"{float(limit_mb):g} MiB (memory_limit_mb); raise it or plan fewer cages")
+            f"{float(limit_mb):g} MiB; raise the budget or plan fewer cages")
     rows = int(max(1, min(_LAZY_ROWS_MAX, n, (limit - scale_min) // (4 * row) + 1)))
     scale_b = scale_bytes(n, nr, ns) + rows * row
     seq = EXACT_MAX_SEQUENCES + 1 if n_sequences is None else int(n_sequences)

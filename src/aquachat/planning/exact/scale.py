@@ -400,12 +400,13 @@ class ScaleHeuristic:
                 assert rt is not None
                 routes.append(rt)
                 continue
-            left = max(0.0, stop_at - self.clock.now())
+            now = self.clock.now()
             share = sizes[ri] / max(1, sum(sizes[ri:]))
-            until = self.clock.now() + left * share
+            until = now + max(0.0, stop_at - now) * share
 
             def over(until: float = until) -> bool:
-                return self.clock.now() > until
+                t = self.clock.now()
+                return t > until or t > stop_at
 
             nodes = route_nodes(P, rv, sp, f)
             ref = refine_route(nodes, stop=over)
