@@ -36,12 +36,8 @@ def test_cli_paper_scenarios_exact_end_to_end(tmp_path):
     assert res.exit_code == 0, res.output
     rows = read_rows(out / ROWS_FILE)
     assert sorted(r["case"] for r in rows) == ["s1", "s2", "s3", "s4"]
-    assert all(r["psr"] and r["valid"] and r["executed"] for r in rows), rows
-    # S4 docks the crippled ROV1 at docking_station_1, where ROV2 later recharges: whether the
-    # two may share it is the executor's separation rule (see docs/RESULTS.md), so S4's EXESR
-    # is measured, not asserted here
-    assert all(r["exesr"] for r in rows if r["case"] != "s4"), rows
-    assert isinstance(next(r for r in rows if r["case"] == "s4")["exesr"], bool)
+    assert all(r["psr"] and r["valid"] and r["executed"] and r["exesr"] for r in rows), [
+        (r["case"], r.get("mission_problems")) for r in rows]
     assert all(r["gap_distance_pct"] == 0.0 and r["llm"] is None for r in rows)
     assert "| s1 | exact | - | 1 | 100 | 100 |" in res.output
     assert "CLP invalid; HAP valid; MAS valid" in res.output  # the paper's S1 beside ours
