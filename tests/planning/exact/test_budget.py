@@ -298,3 +298,19 @@ def test_hilbert_keys_keep_neighbours_close() -> None:
     steps = np.linalg.norm(np.diff(xy[order], axis=0), axis=1)
     assert np.allclose(steps, 1.0)  # a Hilbert curve visits a grid one cell at a time
     assert exact_scale.SCALE_NEIGHBOURS >= 1
+
+
+def test_dense_modes_skipped_when_their_work_exceeds_half_the_time_limit() -> None:
+    """The dense modes' clock-free work is estimated from the sizes; over half the limit, the
+    scale mode plans (and says why); at or under it, the dense heuristic does."""
+    sc = random_instance(np.random.default_rng(3), n_rovs=4, n_cages=100, n_stations=4)
+    intent = MissionIntent.inspect_all(sc)
+    edge = 2.0 * exact_planner.dense_seconds(100, 4)
+    fast = plan_exact(sc, intent, time_limit_s=edge * (1 - 1e-9), clock=lambda: 0.0)
+    assert fast.method == "scale"
+    assert (fast.stopped_by, fast.stopped_in) == ("time limit", "dense tables")
+    assert "over half the" in fast.explanation
+    _check_valid(fast, sc, intent)
+    dense = plan_exact(sc, intent, time_limit_s=edge * (1 + 1e-9))
+    assert dense.method == "heuristic"
+    _check_valid(dense, sc, intent)

@@ -10,7 +10,9 @@ sizes (cages, ROVs, stations, and for the exact mode the number of ordered seque
   time before finding a plan, the heuristic mode
   (:class:`~aquachat.planning.exact.heuristic.Heuristic`) with the lower bound of
   :func:`~aquachat.planning.exact.bounds.assignment_bound`;
-- larger worlds, or when the dense estimate exceeds the budget, the scale mode
+- larger worlds, or when the dense estimate exceeds the budget, or when the dense modes'
+  clock-free work (:func:`dense_seconds`) would take more than half the time limit, the scale
+  mode
   (:class:`~aquachat.planning.exact.scale.ScaleHeuristic`, ``O(n log n)`` time and
   ``O(n (#ROVs + #stations))`` memory) with the bound of
   :func:`~aquachat.planning.exact.scale.scale_bound`;
@@ -53,10 +55,12 @@ from aquachat.world.models import Scenario
 __all__ = [
     "DEFAULT_MEMORY_LIMIT_MB",
     "DENSE_MAX_CAGES",
+    "DENSE_SECONDS_PER_UNIT",
     "EXACT_MAX_SEQUENCES",
     "ExactResult",
     "MemoryPlan",
     "PlanningBudgetExceeded",
+    "dense_seconds",
     "memory_plan",
     "plan_exact",
 ]
@@ -70,6 +74,10 @@ DENSE_MAX_CAGES: int = 150
 #: Default memory budget of :func:`plan_exact` (MiB): the planner's own structures, not the
 #: Python process (about 150 MiB with numpy, scipy and pydantic loaded).
 DEFAULT_MEMORY_LIMIT_MB: float = 2048.0
+#: Estimated seconds per unit of the dense modes' unchecked work (``n^2 (n / 3 + 8 #stations)``
+#: leg evaluations: tables, cheapest insertion, assignment bound), measured on the shared
+#: development machine; the dense modes run only when this estimate is at most half the limit.
+DENSE_SECONDS_PER_UNIT: float = 1e-6
 _MIB = 1024 * 1024
 _LAZY_ROWS_MAX = 64  # most lazy leg rows kept in the scale mode (it does not read them)
 _OPT_RTOL = 1e-6  # relative gap at or below which a plan counts as proven optimal
@@ -114,7 +122,8 @@ class ExactResult:
     stopped_in : str
         The phase the budget cut short (``"tables"``, ``"exact search"``, ``"local search"``,
         ``"large-neighbourhood search"``, ``"polish"``, ``"2-opt"``, ``"refine"``,
-        ``"lower bound"``; ``"dense tables"`` for the memory budget), or ``""``.
+        ``"lower bound"``; ``"dense tables"`` when the dense modes would not fit the memory
+        budget or half the time limit and the scale mode planned), or ``""``.
     memory_limit_mb : float
         The memory budget (MiB).
     memory_estimate_mb : float
@@ -233,6 +242,14 @@ def memory_plan(n_cages: int, n_rovs: int, n_stations: int, limit_mb: float,
     seq = EXACT_MAX_SEQUENCES + 1 if n_sequences is None else int(n_sequences)
     dense_b = _dense_bytes(n, nr, ns, seq) if n <= DENSE_MAX_CAGES else math.inf
     return MemoryPlan(dense_b <= limit, dense_b / _MIB, scale_b / _MIB, rows, float(limit_mb))
+
+
+def dense_seconds(n_cages: int, n_stations: int) -> float:
+    """Estimated time (s) of the dense modes' work that reads no clock (leg tables, cheapest
+    insertion, assignment bound): :data:`DENSE_SECONDS_PER_UNIT` per unit of
+    ``n^2 (n / 3 + 8 n_stations)``."""
+    n = float(n_cages)
+    return DENSE_SECONDS_PER_UNIT * n * n * (n / 3.0 + 8.0 * n_stations)
 
 
 class _OutOfTime(Exception):
@@ -371,10 +388,14 @@ def _solve_scale(P: Problem, clock: Clock,
     return routes, lower, "scale", heur.moves
 
 
-def _budget_text(budget: _Budget, clock: Clock) -> str:
+def _budget_text(budget: _Budget, clock: Clock, n_cages: int, n_stations: int) -> str:
     """The explanation's sentence on a budget stop (empty when none)."""
+    limit = clock.deadline - clock.t0
+    if budget.stopped_by == "time limit" and budget.stopped_in == "dense tables":
+        return (f" The dense tables and search would take about "
+                f"{dense_seconds(n_cages, n_stations):.3g} s, over half the {limit:g} s time "
+                "limit: planned in the scale mode instead, not proven optimal.")
     if budget.stopped_by == "time limit":
-        limit = clock.deadline - clock.t0
         return (f" Stopped by the {limit:g} s time limit in the {budget.stopped_in} phase: "
                 "the best valid plan found so far, not proven optimal.")
     if budget.stopped_by == "memory budget":
@@ -418,7 +439,8 @@ def _assemble(P: Problem, routes: list[SolvedRoute], lower: float, method: str, 
     explanation = (
         "Vehicles: " + "; ".join(P.describe_rov(rv) for rv in P.rovs) + ". Plan: "
         + "; ".join(texts) + f". Total travel {total:.3f} m, makespan {makespan:.3f} m, "
-        + status + f", {method} search, {nodes} nodes." + _budget_text(budget, clock)
+        + status + f", {method} search, {nodes} nodes."
+        + _budget_text(budget, clock, P.n_cages, P.n_stations)
     )
     budget.timed("assemble", t_start)
     mem = budget.memory
@@ -507,7 +529,11 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
     if sizes[0] <= DENSE_MAX_CAGES:
         mem = memory_plan(*sizes, memory_limit_mb, _ordered_sequence_count(P))
         budget.memory = mem
-        if mem.dense:
+        if dense_seconds(sizes[0], sizes[2]) > 0.5 * float(time_limit_s):
+            budget.stop("time limit", "dense tables")
+            budget.memory = mem = MemoryPlan(False, mem.dense_mb, mem.scale_mb,
+                                             mem.lazy_rows, mem.limit_mb)
+        elif mem.dense:
             def check() -> None:
                 if clk.over():
                     raise _OutOfTime
