@@ -48,6 +48,15 @@ def test_cli_paper_scenarios_exact_end_to_end(tmp_path):
     assert "ours-robustness-v1" in listed.output
 
 
+def test_cli_lists_experiments_as_json():
+    res = CliRunner().invoke(app, ["bench", "experiments", "--json"])
+    assert res.exit_code == 0
+    listed = {e["id"]: e for e in json.loads(res.output)}
+    assert listed["paper-prompts-v1"]["source"] == "llm-prompts"
+    adv = {c["id"]: c for c in listed["ours-robustness-v1"]["cases"]}["adv-code"]
+    assert adv["correct"].startswith("refused")
+
+
 def test_cli_refuses_bad_options(tmp_path):
     runner = CliRunner()
     res = runner.invoke(app, ["bench", "run", "paper-prompts-v9", "--out", str(tmp_path)])

@@ -7,6 +7,9 @@ executor (:mod:`aquachat.bench.experiments.executors`) and appends each row, wit
 transcript, the moment it comes back (:mod:`aquachat.bench.experiments.records`), calling a
 progress callback.
 
+HAP's operator in a sweep is :class:`~aquachat.approaches.SimulatedOperator` (approves a valid
+plan, else feeds the validator's findings back), as the paper's benchmark operator reads them.
+
 What a row measures
 -------------------
 ``psr``
