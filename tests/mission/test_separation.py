@@ -142,8 +142,12 @@ def test_rovs_keep_apart_and_succeed(sid: str, faults: tuple[str, ...]) -> None:
 def test_queueing_at_a_full_station_keeps_apart() -> None:
     res = _fly("paper-final", ("ROV1:T2@300s", "ROV1:T4@900s"), station_slots=1)
     assert res.separation is not None and res.separation.ok, res.separation.describe()
+    # ROV2 comes to recharge at docking_station_1, whose one slot parked ROV1 holds for good:
+    # it waits at a holding point outside the slot ring and docks there
     queued = [e for e in res.events_of("slot", "ROV2") if e.data["slot_kind"] == "hold"]
     assert queued and res.events_of("separation_wait", "ROV2")
+    (full,) = res.events_of("queue_full", "ROV2")
+    assert full.data["station"] == "docking_station_1" and full.data["waited_s"] < 10.0
     assert res.success, res.failure
 
 

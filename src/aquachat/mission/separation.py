@@ -503,6 +503,11 @@ class SlotBook:
         have = self.slot_of.get(rov)
         return None if have is None else self.stations[have[0]].slots[have[1]].copy()
 
+    def holders(self, station: str) -> list[str]:
+        """The ROVs holding a slot of ``station`` (by slot index)."""
+        return [r for r, _ in sorted(((r, k) for r, (s, k) in self.slot_of.items()
+                                      if s == station), key=lambda x: x[1])]
+
     def has_free_slot(self, station: str) -> bool:
         """Whether ``station`` has a slot nobody holds."""
         return len(self._taken(station, self.slot_of, "")) < len(self.stations[station].slots)

@@ -15,8 +15,10 @@ Keeping ROVs apart (:mod:`aquachat.mission.separation`)
   2 x separation_margin_m`` apart, inside the workspace and clear of the nets. The slot is booked
   when the transit starts and held while the ROV is docked, recharging or parked; it is released
   when the ROV leaves. With every slot taken the ROV flies to a holding point outside the ring
-  and waits there (queued, rechecking every :data:`QUEUE_RECHECK_S`) until one is free. The plan
-  (and what the validator sees) still says ``move_to docking_station_k``.
+  and waits there (queued, rechecking every :data:`QUEUE_RECHECK_S`) until one is free; when
+  every slot holder is done (parked for good) or after :data:`MAX_SEPARATION_WAIT_S` it docks
+  at the holding point (events ``queue_full``, ``queue_timeout``). The plan (and what the
+  validator sees) still says ``move_to docking_station_k``.
 - Deconfliction: before a transit or a helix starts, its timed reference is checked against the
   other ROVs' *reservations* (their current trajectories in time, then their end points) at
   ``min_separation_m + separation_margin_m``, every :data:`SEPARATION_SAMPLE_S`. A conflict with
@@ -44,6 +46,7 @@ from aquachat.guidance.rrt import Path, PlanningError, plan_path
 from aquachat.guidance.timing import TrapezoidalPolylineTrajectory
 from aquachat.guidance.trajectory import HoldTrajectory, SequenceTrajectory, Trajectory
 from aquachat.mission.config import MissionConfig
+from aquachat.mission.metrics import DEFAULT_BODY_RADIUS_M
 from aquachat.mission.results import MissionError, PathRecord
 from aquachat.mission.separation import (
     Conflict,
@@ -148,6 +151,7 @@ class RovState:
         self.blocked = 0  # consecutive blocked-path replans
         self.wait_since: float | None = None  # first wait for the current action, s
         self.queued = False  # flying to / waiting at a holding point of a full station
+        self.wait_reason = ""
 
     @property
     def exec_index(self) -> int:
@@ -223,7 +227,8 @@ class Sequencing:
         """The station slots (:func:`station_slots`) and the slot book; an ROV that starts on a
         station's point holds its first slot."""
         cfg = self.cfg
-        spacing = cfg.min_separation_m + 2.0 * cfg.separation_margin_m
+        spacing = max(cfg.min_separation_m + 2.0 * cfg.separation_margin_m,
+                      2.0 * DEFAULT_BODY_RADIUS_M)
         clear = cfg.rrt.margin + cfg.separation_margin_m
 
         def keep(points: NDArray[np.float64]) -> NDArray[np.bool_]:
@@ -237,7 +242,8 @@ class Sequencing:
         for r in self.rovs:
             for st in self.sc.docking_stations:
                 near = np.linalg.norm(r.end_pos - np.array(st.position)) <= cfg.arrival_tolerance_m
-                if near and not self.slot_book._taken(st.id, self.slot_book.slot_of, r.id) & {0}:
+                if near and not any(self.slot_book.slot_of.get(h) == (st.id, 0)
+                                    for h in self.slot_book.holders(st.id)):
                     self.slot_book.book(r.id, st.id, "slot", 0)
                     break
 
@@ -322,14 +328,17 @@ class Sequencing:
              other: str | None = None) -> None:
         """Hold r still at its reference end for ``seconds`` s before trying its current action
         again (mode :data:`WAIT`)."""
+        first = r.wait_since is None or r.mode != WAIT or reason != r.wait_reason
         if r.wait_since is None:
             r.wait_since = t
+        r.wait_reason = reason
         r.mode = WAIT
         r.seg_start = t
         r.seg_end = t + seconds
         self.tasks[r.i].set_trajectory(HoldTrajectory(tuple(r.end_pos), r.end_yaw), t)
-        self.event(t, r.id, "separation_wait", reason=reason, other=other, wait_s=seconds,
-                   target=None if r.current_action is None else r.current_action.target)
+        if first:  # one event per stretch of waiting for one reason
+            self.event(t, r.id, "separation_wait", reason=reason, other=other, wait_s=seconds,
+                       target=None if r.current_action is None else r.current_action.target)
 
     def wait_for(self, r: RovState, traj: Trajectory, t: float, c: Conflict,
                  j: RovState) -> float:
@@ -452,13 +461,18 @@ class Sequencing:
         self.commit_move(r, a, t, path, traj, leg, goal, booking)
 
     def queue_step(self, r: RovState, a: MoveTo, t: float, at: NDArray[np.float64]) -> None:
-        """r waits at a holding point of a full station for a free slot; after
-        :data:`MAX_SEPARATION_WAIT_S` it docks where it is (event ``queue_timeout``)."""
-        if r.wait_since is None or t - r.wait_since < MAX_SEPARATION_WAIT_S:
+        """r waits at a holding point of a full station for a free slot. When every slot is
+        held by an ROV that is done (parked for good: none will free) it docks at the holding
+        point at once (event ``queue_full``); after :data:`MAX_SEPARATION_WAIT_S` of waiting
+        too (``queue_timeout``)."""
+        by_id = {x.id: x for x in self.rovs}
+        for_good = all(by_id[h].mode == DONE for h in self.slot_book.holders(a.target))
+        waited = 0.0 if r.wait_since is None else t - r.wait_since
+        if not for_good and waited < MAX_SEPARATION_WAIT_S:
             self.wait(r, t, QUEUE_RECHECK_S, "queued")
             return
-        self.event(t, r.id, "queue_timeout", station=a.target, waited_s=t - r.wait_since,
-                   point=[float(v) for v in at])
+        self.event(t, r.id, "queue_full" if for_good else "queue_timeout", station=a.target,
+                   waited_s=waited, point=[float(v) for v in at])
         r.queued = False
         r.wait_since = None
         r.mode = MOVE  # arrived: the next sequencing step docks it here
