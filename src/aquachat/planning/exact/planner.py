@@ -79,7 +79,7 @@ DEFAULT_MEMORY_LIMIT_MB: float = 2048.0
 #: development machine; the dense modes run only when this estimate is at most half the limit.
 DENSE_SECONDS_PER_UNIT: float = 1e-6
 _MIB = 1024 * 1024
-_LAZY_ROWS_MAX = 64  # most lazy leg rows kept in the scale mode (it does not read them)
+_LAZY_ROWS_MAX = 8  # most lazy leg rows kept in the scale mode (it does not read them)
 _OPT_RTOL = 1e-6  # relative gap at or below which a plan counts as proven optimal
 _COORD_DECIMALS = 6  # decimals of the written x, y coordinates (m)
 

@@ -71,9 +71,10 @@ _Seqs = list[list[int]]
 
 def scale_bytes(n_cages: int, n_rovs: int, n_stations: int) -> int:
     """Estimated memory (bytes) the scale mode needs besides the lazy row cache: per cage its
-    geometry, the ROVs' start legs, the station tables, the routes, the plan and its rollout
-    (about 6 kB per cage, measured with :mod:`tracemalloc` at 1,000 and 4,000 cages, times
-    1.5), ``O(n * (#ROVs + #stations))`` in all."""
+    geometry, the ROVs' start legs, the station tables, the routes, the plan and its rollout,
+    ``O(n * (#ROVs + #stations))`` in all. :mod:`tracemalloc` measured a peak of 4.3 kB per
+    cage at 1,000 and 4,000 cages with 10 ROVs and 8 stations; this estimate gives 9.4 kB there
+    (about twice, for other layouts and Python versions)."""
     n, nr, ns = int(n_cages), int(n_rovs), int(n_stations)
     return n * (6_000 + 180 * nr + 200 * ns) + 2_000_000
 
