@@ -453,7 +453,7 @@ class Sequencing:
                 break  # go on with the last path
             cyl = self.keep_out(other, c, start, goal) if found is not None else None
             if cyl is None or attempt == _REROUTES:
-                moving = c.t_s < self.reservation(other).t_end and other.mode != INSPECT
+                moving = c.t_s < self.reservation(other).t_end
                 delay = self.wait_for(r, traj, t, c, other) if moving else 5.0
                 self.wait(r, t, delay, "moving" if moving else "no_route", other.id)
                 return
