@@ -40,8 +40,10 @@ def test_registry_ids_versions_and_worlds():
     assert [c.id for c in get_experiment("paper-prompts-v1").cases] == [
         f"prompt-{k}" for k in range(1, 6)]
     assert [c.id for c in get_experiment("paper-scenarios-v1").cases] == ["s1", "s2", "s3", "s4"]
-    assert [c.id for c in get_experiment("paper-control-v1").cases] == [
-        "Normal", "F2", "F2,5", "F2,4,5"]
+    conditions = ["Normal", "F2", "F2,5", "F2,4,5"]
+    control = get_experiment("paper-control-v1").cases
+    assert [c.id for c in control] == conditions + [f"{c} realistic" for c in conditions]
+    assert [c.sensing for c in control] == ["ideal"] * 4 + ["realistic"] * 4
     big = get_experiment("ours-scale-v1").cases[-1].world()
     assert (len(big.rov_ids), len(big.cage_ids), len(big.docking_stations)) == (10, 50, 4)
     with pytest.raises(KeyError, match="known: paper-prompts-v1"):
@@ -61,6 +63,8 @@ def test_paper_figures_name_their_table():
     assert paper_cell("llm-prompts", "prompt-1", "clp") == "PSR 60, EXESR 60, 3.1 s"
     assert paper_cell("llm-prompts", "prompt-1", "exact").startswith("CLP PSR 60")
     assert paper_cell("ours", "r2-c5", "exact") == "-"
+    assert paper_cell("average_errors", "F2,5 realistic", "control") == paper_cell(
+        "average_errors", "F2,5", "control") == "x 0.120, y 0.119, z 0.081, yaw 0.156"
 
 
 def _exact(world_id: str, checker) -> tuple[Plan, object]:

@@ -154,11 +154,15 @@ def test_interrupted_pool_sweep_loses_no_finished_row(tmp_path):
 def test_control_faults_and_scale_rows(tmp_path):
     control = run_sweep(plan_jobs("paper-control-v1", control_duration_s=4.0), tmp_path / "c",
                         executor="serial")
-    assert [r["case"] for r in control.rows] == ["Normal", "F2", "F2,5", "F2,4,5"]
-    assert all(r["control"]["sensing"] == "ideal" and r["control"]["x"] >= 0.0
-               for r in control.rows)
+    conditions = ["Normal", "F2", "F2,5", "F2,4,5"]
+    assert [r["case"] for r in control.rows] == conditions + [f"{c} realistic"
+                                                              for c in conditions]
+    assert [r["control"]["sensing"] for r in control.rows] == ["ideal"] * 4 + ["realistic"] * 4
+    assert all(r["control"]["x"] >= 0.0 for r in control.rows)
+    assert "navigation" in control.rows[-1]["control"]
     faults = run_sweep(plan_jobs("ours-faults-v1", cases=["fault-paper-s2"], quick=True,
                                  seed=4), tmp_path / "f", executor="serial")
+    assert not faults.crashed, faults.crashed
     (row,) = faults.rows
     assert row["psr"] and row["executed"] and row["fault"].count(":") == 1
     assert 0.0 <= row["coverage_lost"] <= 1.0

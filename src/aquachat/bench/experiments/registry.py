@@ -7,7 +7,8 @@ id                          what it measures
                             plan time)
 ``paper-scenarios-v1``      paper Table "scenarios": S1-S4, "Inspect all fish nets."
 ``paper-control-v1``        paper Table "average_errors": helix tracking under Normal, F2, F2,5,
-                            F2,4,5 (ideal sensing: the controller reads the true state)
+                            F2,4,5, with ideal sensing (the true state) and realistic sensing
+                            (``<condition> realistic``: navigation filter, current, model error)
 ``ours-scale-v1``           "Inspect all fish nets." on seeded farms of 2-10 ROVs, 5-50 cages,
                             2-4 stations: plan time, gap to the exact planner's bound, PSR
 ``ours-faults-v1``          one random mid-mission thruster fault per seed (ROV, thruster,
@@ -118,6 +119,11 @@ class ExperimentCase:
         Inject one fault drawn by :func:`draw_fault` from the row's seed.
     failed_thrusters : tuple of int
         Control cases: thrusters failed from t = 0 (1-based).
+    sensing : {"ideal", "realistic"}
+        Control cases: the controller reads the true state in still water with the exact model
+        (``ideal``), or the navigation filter's estimate from simulated sensors, in a current,
+        with a +-30 % plant error drawn from the row's seed (``realistic``,
+        :func:`aquachat.bench.control.run_realistic_condition`).
     paper : mapping
         The paper's figures for this case (see ``bench/data/paper_figures.json``).
     """
@@ -129,6 +135,7 @@ class ExperimentCase:
     execute: bool = True
     random_fault: bool = False
     failed_thrusters: tuple[int, ...] = ()
+    sensing: str = "ideal"
     paper: Mapping[str, object] = field(default_factory=dict)
 
     @property
@@ -207,14 +214,16 @@ def _paper_scenarios() -> Experiment:
 
 def _paper_control() -> Experiment:
     cases = tuple(
-        ExperimentCase(name, "paper-w0", None,
+        ExperimentCase(name if sensing == "ideal" else f"{name} realistic", "paper-w0", None,
                        ControlChecker(tuple(sorted(PAPER_TABLE[name].items()))),
-                       execute=False, failed_thrusters=failed, paper=PAPER_TABLE[name])
-        for name, failed in CONDITIONS.items()
+                       execute=False, failed_thrusters=failed, sensing=sensing,
+                       paper=PAPER_TABLE[name])
+        for sensing in ("ideal", "realistic") for name, failed in CONDITIONS.items()
     )
     return Experiment("paper-control-v1",
-                      "Paper Table average_errors: helix tracking under faults (ideal sensing)",
-                      "average_errors", cases, ("control",))
+                      "Paper Table average_errors: helix tracking under faults, ideal sensing "
+                      "(true state) and realistic sensing (navigation filter, current, model "
+                      "error)", "average_errors", cases, ("control",))
 
 
 SCALE_SIZES: tuple[tuple[int, int, int], ...] = ((2, 5, 2), (3, 10, 2), (5, 20, 3), (10, 50, 4))

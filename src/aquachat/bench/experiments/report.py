@@ -94,6 +94,8 @@ def paper_cell(source: str, case: str, approach: str) -> str:
     """The paper's figures for a case, as a short text: the approach's own when the paper ran
     it (``PSR 60, EXESR 60, 3.1 s``), else all of the paper's approaches; ``-`` for none."""
     table = paper_figures().get(source)
+    if source == "average_errors":
+        case = case.removesuffix(" realistic")  # the paper's row of the same fault condition
     if not isinstance(table, dict) or case not in table.get("cases", {}):
         return "-"
     entry = table["cases"][case]

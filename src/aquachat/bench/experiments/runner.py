@@ -331,18 +331,28 @@ def _execute(job: Job, case: ExperimentCase, world: Scenario, plan: Plan,
 
 
 def _control_row(job: Job, case: ExperimentCase) -> dict[str, Any]:
-    """A control case: the helix flown with the case's thrusters failed (ideal sensing)."""
-    from aquachat.bench.control import run_condition
+    """A control case: the helix flown with the case's thrusters failed, with ideal or realistic
+    sensing (the realistic plant error, gusts and sensor noise drawn from the row's seed)."""
+    from aquachat.bench.control import run_condition, run_realistic_condition
     from aquachat.bench.experiments.checkers import ControlChecker
 
     assert isinstance(case.checker, ControlChecker)
     t0 = time.perf_counter()
-    res = run_condition(case.id, case.failed_thrusters, duration=job.control_duration_s)
-    verdict = case.checker.judge_errors(res.errors)
+    if case.sensing == "realistic":
+        found, _ = run_realistic_condition(case.id, case.failed_thrusters, job.seed,
+                                           duration=job.control_duration_s)
+        errors = {a: float(found[a]) for a in ("x", "y", "z", "yaw")}  # type: ignore[arg-type]
+        extra = {"standoff_m": found["standoff_error_m"], "view_rad": found["view_error_rad"],
+                 "max_abs_pitch": found["max_abs_pitch"], "max_abs_roll": found["max_abs_roll"],
+                 "navigation": found["navigation"]}
+    else:
+        res = run_condition(case.id, case.failed_thrusters, duration=job.control_duration_s)
+        errors = {a: float(v) for a, v in res.errors.items()}
+        extra = {"standoff_m": res.standoff_error, "view_rad": res.view_error,
+                 "energy_wh": res.energy_wh}
+    verdict = case.checker.judge_errors(errors)
     return {"psr": verdict.ok, "valid": True, "problems": list(verdict.problems),
-            "control": {**{a: float(v) for a, v in res.errors.items()},
-                        "standoff_m": res.standoff_error, "view_rad": res.view_error,
-                        "energy_wh": res.energy_wh, "sensing": "ideal",
+            "control": {**errors, **extra, "sensing": case.sensing,
                         "duration_s": job.control_duration_s},
             "plan_time_s": time.perf_counter() - t0}
 
