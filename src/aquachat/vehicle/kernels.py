@@ -47,8 +47,8 @@ STATUS_RUNAWAY = 2
 """Status code of :func:`rk4_batch`: speed, rate or pitch beyond the runaway limits."""
 
 NO_WATER = np.zeros(3)
-"""Still water: the NED current velocity (m/s) :func:`dyn_row` passes to :func:`dyn_row_water`
-(a read-only global, a compile-time constant of the kernels)."""
+"""Still water: a zero NED current velocity (m/s), read-only, for callers of
+:func:`dyn_row_water` and :func:`pid_kernel` without a current."""
 NO_WATER.setflags(write=False)
 
 
@@ -97,6 +97,43 @@ def _added_mass_coriolis(pv, u, v, w, p, q, r):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
+def _current_terms(
+    pv, vcx, vcy, vcz, u, v, w, p, q, r, r00, r01, r02, r10, r11, r12, r20, r21, r22
+):  # pragma: no cover - compiled
+    """The moving-water part of :func:`dyn_row_water`: relative linear velocity and the change of
+    ``C nu`` (N, N m): ``C_A(nu_r) nu_r - C_A(nu) nu - M_A nu_c_dot`` (M_A at pv[92:128]).
+
+    Returns ``(u_r, v_r, w_r, dc0, ..., dc5)``.
+    """
+    # body-frame water velocity v_c = R^T V_c
+    ucx = r00 * vcx + r10 * vcy + r20 * vcz
+    ucy = r01 * vcx + r11 * vcy + r21 * vcz
+    ucz = r02 * vcx + r12 * vcy + r22 * vcz
+    du = u - ucx
+    dv = v - ucy
+    dw = w - ucz
+    # C nu of the caller used M = M_RB + M_A at nu; replace its added-mass part C_A(nu) nu by
+    # C_A(nu_r) nu_r (the angular parts of nu and nu_r are equal: irrotational current)
+    ar0, ar1, ar2, ar3, ar4, ar5 = _added_mass_coriolis(pv, du, dv, dw, p, q, r)
+    an0, an1, an2, an3, an4, an5 = _added_mass_coriolis(pv, u, v, w, p, q, r)
+    # M_A nu_c_dot with nu_c_dot = [-omega x v_c, 0]: enters as + M_A nu_c_dot on the right
+    ncx = -(q * ucz - r * ucy)
+    ncy = -(r * ucx - p * ucz)
+    ncz = -(p * ucy - q * ucx)
+    return (
+        du,
+        dv,
+        dw,
+        ar0 - an0 - (pv[92] * ncx + pv[93] * ncy + pv[94] * ncz),
+        ar1 - an1 - (pv[98] * ncx + pv[99] * ncy + pv[100] * ncz),
+        ar2 - an2 - (pv[104] * ncx + pv[105] * ncy + pv[106] * ncz),
+        ar3 - an3 - (pv[110] * ncx + pv[111] * ncy + pv[112] * ncz),
+        ar4 - an4 - (pv[116] * ncx + pv[117] * ncy + pv[118] * ncz),
+        ar5 - an5 - (pv[122] * ncx + pv[123] * ncy + pv[124] * ncz),
+    )
+
+
+@njit(cache=True)
 def dyn_row(eta, nu, tau, pv, eta_dot, nu_dot):  # pragma: no cover - compiled
     """:func:`dyn_row_water` in still water (no current).
 
@@ -106,7 +143,7 @@ def dyn_row(eta, nu, tau, pv, eta_dot, nu_dot):  # pragma: no cover - compiled
         As in :func:`dyn_row_water` (pose m/rad, velocity m/s and rad/s, force N and N m; the
         outputs written into the caller's buffers), without the water velocity.
     """
-    dyn_row_water(eta, nu, tau, pv, NO_WATER, eta_dot, nu_dot)
+    _dyn_core(eta, nu, tau, pv, 0.0, 0.0, 0.0, eta_dot, nu_dot)
 
 
 @njit(cache=True)
@@ -143,6 +180,14 @@ def dyn_row_water(eta, nu, tau, pv, vc, eta_dot, nu_dot):  # pragma: no cover - 
     nu_dot : ndarray, shape (6,)
         Output: body acceleration, m/s^2 and rad/s^2.
     """
+    _dyn_core(eta, nu, tau, pv, vc[0], vc[1], vc[2], eta_dot, nu_dot)
+
+
+@njit(cache=True, inline="always")
+def _dyn_core(eta, nu, tau, pv, vcx, vcy, vcz, eta_dot, nu_dot):  # pragma: no cover - compiled
+    """The body of :func:`dyn_row_water` with the water velocity as three scalars (NED, m/s),
+    inlined into both wrappers: in :func:`dyn_row` (zeros) the moving-water branch folds away,
+    so still water runs the arithmetic and speed of the still-water model."""
     phi = eta[3]
     th = eta[4]
     psi = eta[5]
@@ -190,29 +235,17 @@ def dyn_row_water(eta, nu, tau, pv, vc, eta_dot, nu_dot):  # pragma: no cover - 
     du = u
     dv = v
     dw = w
-    if vc[0] != 0.0 or vc[1] != 0.0 or vc[2] != 0.0:
-        # body-frame water velocity v_c = R^T V_c
-        ucx = r00 * vc[0] + r10 * vc[1] + r20 * vc[2]
-        ucy = r01 * vc[0] + r11 * vc[1] + r21 * vc[2]
-        ucz = r02 * vc[0] + r12 * vc[1] + r22 * vc[2]
-        du = u - ucx
-        dv = v - ucy
-        dw = w - ucz
-        # C nu above used M = M_RB + M_A at nu; replace its added-mass part C_A(nu) nu by
-        # C_A(nu_r) nu_r (the angular parts of nu and nu_r are equal: irrotational current)
-        ar0, ar1, ar2, ar3, ar4, ar5 = _added_mass_coriolis(pv, du, dv, dw, p, q, r)
-        an0, an1, an2, an3, an4, an5 = _added_mass_coriolis(pv, u, v, w, p, q, r)
-        dc = (ar0 - an0, ar1 - an1, ar2 - an2, ar3 - an3, ar4 - an4, ar5 - an5)
-        # M_A nu_c_dot with nu_c_dot = [-omega x v_c, 0]: enters as + M_A nu_c_dot on the right
-        ncx = -(q * ucz - r * ucy)
-        ncy = -(r * ucx - p * ucz)
-        ncz = -(p * ucy - q * ucx)
-        c0 += dc[0] - (pv[92] * ncx + pv[93] * ncy + pv[94] * ncz)
-        c1 += dc[1] - (pv[98] * ncx + pv[99] * ncy + pv[100] * ncz)
-        c2 += dc[2] - (pv[104] * ncx + pv[105] * ncy + pv[106] * ncz)
-        c3 += dc[3] - (pv[110] * ncx + pv[111] * ncy + pv[112] * ncz)
-        c4 += dc[4] - (pv[116] * ncx + pv[117] * ncy + pv[118] * ncz)
-        c5 += dc[5] - (pv[122] * ncx + pv[123] * ncy + pv[124] * ncz)
+    if vcx != 0.0 or vcy != 0.0 or vcz != 0.0:
+        # moving water: its own (not inlined) function keeps the still-water path lean
+        du, dv, dw, d0, d1, d2, d3, d4, d5 = _current_terms(
+            pv, vcx, vcy, vcz, u, v, w, p, q, r, r00, r01, r02, r10, r11, r12, r20, r21, r22
+        )
+        c0 += d0
+        c1 += d1
+        c2 += d2
+        c3 += d3
+        c4 += d4
+        c5 += d5
     # restoring forces: f_g = R^T [0,0,W], f_b = -R^T [0,0,B]
     wgt = pv[84]
     buo = pv[85]
@@ -281,7 +314,10 @@ def _plant_deriv(eta, nu, thr, thr_cmd, tau_d, vc, kmat, tconst, pv, d_eta, d_nu
             acc += kmat[i, j] * thr[j]
         tau[i] = acc
         d_thr[i] = (thr_cmd[i] - thr[i]) / tconst[i]
-    dyn_row_water(eta, nu, tau, pv, vc, d_eta, d_nu)
+    if vc[0] == 0.0 and vc[1] == 0.0 and vc[2] == 0.0:
+        dyn_row(eta, nu, tau, pv, d_eta, d_nu)  # still water: the compiled fast path
+    else:
+        dyn_row_water(eta, nu, tau, pv, vc, d_eta, d_nu)
 
 
 @njit(cache=True)
@@ -482,7 +518,10 @@ def pid_kernel(eta, nu, ref, integ, g, pv, vc, dt, sat, tau):  # pragma: no cove
         zero = np.zeros(6)
         ed = np.empty(6)
         nd = np.empty(6)
-        dyn_row_water(eta, nud, zero, pv, vc, ed, nd)
+        if vc[0] == 0.0 and vc[1] == 0.0 and vc[2] == 0.0:
+            dyn_row(eta, nud, zero, pv, ed, nd)
+        else:
+            dyn_row_water(eta, nud, zero, pv, vc, ed, nd)
         # tau_ff = -M nd  (M at pv[36:72])
         for a in range(4):
             i = idx[a]
