@@ -217,6 +217,24 @@ def test_no_path_to_any_station_strands_with_the_reason() -> None:
             assert (o.reason or "").startswith("no collision-free path to any station")
 
 
+def test_an_rov_that_cannot_move_is_stranded_when_the_fault_is_detected() -> None:
+    """paper-final's ROV2 has T2 and T5 failed; losing T3 leaves T1 and T4, whose horizontal
+    forces are parallel: it cannot fly to a station (rule 6 would dock it), so it stays, with
+    the reason, and ROV1 goes on with the replanned mission."""
+    world = builtin_scenario("paper-final")
+    r = run_mission(world, plan_exact(world).plan, faults=[parse_fault("ROV2:T3@60s")],
+                    rng=np.random.default_rng(3), config=MissionConfig.quick())
+    (det,) = r.events_of("fault_detected", "ROV2")
+    (st,) = r.events_of("stranded", "ROV2")
+    assert st.t == pytest.approx(det.t)
+    assert r.stranded == {"ROV2": "no thrust in surge/sway after T2,T3,T5 failed"}
+    assert r.failsafe is None and r.replans  # no failure of the mission's own: ROV1 carries on
+    assert_at_station(r, "ROV1")
+    assert not r.success and (r.failure or "").startswith("stranded: ROV2")
+    # the stranded ROV did not drift into a net on a path it could not follow
+    assert r.rovs["ROV2"].min_clearance_m > 0.23
+
+
 def test_an_empty_pack_strands_the_rov_with_its_distance() -> None:
     world = tiny_world()
     plan = plan_exact(world).plan

@@ -365,10 +365,18 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
 
     # ------------------------------------------------------------------ replanning
     def replan(self, t: float, reason: str, trigger: RovState) -> None:
-        """Freeze the state, ask the replanner, validate its plan and install it (a failure
-        ends the mission)."""
+        """Strand the ROVs that lost the thrust to move at all, freeze the state, ask the
+        replanner, validate its plan and install it (a failure begins the failsafe)."""
         if self.failure is not None:
             return
+        self.replan_depth += 1
+        try:
+            self._replan(t, reason, trigger)
+        finally:
+            self.replan_depth -= 1
+
+    def _replan(self, t: float, reason: str, trigger: RovState) -> None:
+        self.strand_immobile(t)
         self.generation += 1
         gen = self.generation
         state, finishing = self._freeze_state(t, reason, trigger)
@@ -524,6 +532,7 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
                        battery_pct=self.batteries[r.i].soc_pct, plan_battery_pct=r.plan_battery)
             if r.mode == IDLE and r.cursor == -1 and self.failure is None:
                 self.next_action(r, 0.0)
+        self.strand_immobile(0.0)
         self.changed = True
 
     def _separation_changed(self, t: float,

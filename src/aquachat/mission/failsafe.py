@@ -46,13 +46,14 @@ from numba import njit
 from numpy.typing import NDArray
 
 from aquachat.guidance.geometry import point_clearance
+from aquachat.guidance.trajectory import HoldTrajectory
 from aquachat.mission.config import MissionConfig
 from aquachat.mission.metrics import DEFAULT_BODY_RADIUS_M
 from aquachat.mission.results import MissionError
 from aquachat.mission.sequencing import DONE, HOLD, IDLE, INSPECT, MOVE, RovState
 from aquachat.planning.docking import station_capacity, station_order_key
 from aquachat.planning.plan import MoveTo
-from aquachat.vehicle.frames import ned_to_scenario_position
+from aquachat.vehicle.frames import ned_to_scenario_position, ned_to_scenario_yaw
 from aquachat.world.models import Scenario
 
 if TYPE_CHECKING:
@@ -161,8 +162,10 @@ class Failsafe:
 
     # the executor's and the other mixins' (declared for the type checker)
     event: Any
+    capable: Any
     ref_now: Any
     next_action: Any
+    replan: Any
     finish: Any
     _update_parking: Any
 
@@ -171,6 +174,7 @@ class Failsafe:
         self.homing: dict[int, str] = {}
         self.failsafe_t: float | None = None
         self.failsafe_reason: str | None = None
+        self.replan_depth = 0  # > 0 while a replan runs
         self._tried: dict[int, list[str]] = {}
         self._dock_checked: set[int] = set()
         self._contacts: set[tuple[int, ...]] = set()
@@ -252,10 +256,29 @@ class Failsafe:
         r.current_action = None
         r.pending = None
         r.docked = False
+        yaw = float(ned_to_scenario_yaw(self.phys.eta[r.i, 5]))
+        r.end_pos = pos.copy()
+        r.end_yaw = yaw
+        # the reference holds where it is: what the others' deconfliction sees of it
+        self.tasks[r.i].set_trajectory(HoldTrajectory(tuple(pos), yaw), t)
         self.event(t, r.id, "stranded", reason=reason,
                    position=[round(float(v), 6) for v in pos], nearest_station=sid,
                    distance_m=round(d, 6))
         self.changed = True
+        if self.failure is None and self.replan_depth == 0:
+            self.replan(t, "stranded", r)  # the others' plans avoid it (its blocked cages)
+
+    def strand_immobile(self, t: float) -> None:
+        """Strand every ROV without 4-DOF control, not docked, that cannot move at all (its plan
+        sends it to dock, rule 6, but its working thrusters cannot take it there)."""
+        for r in self.rovs:
+            if r.i in self.stranded or (r.mode == DONE and (r.docked or not r.executed)):
+                continue
+            if self.capable(r.i):
+                continue
+            why = self.immobile_reason(r.i)
+            if why is not None:
+                self.strand(r, t, why)
 
     def on_divergence(self, t: float, error: Exception) -> None:
         """The plant diverged at ``t`` (s): each diverged vehicle goes back to its last recorded

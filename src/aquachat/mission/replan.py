@@ -21,11 +21,15 @@ Semantics of the state (documented choices)
   and an ROV sitting at a station counts as recharged. When the trigger is "battery below plan"
   the physical state of charge replaces the plan level for that ROV.
 - ``health``: the fault detector's estimate per thruster (never the injected truth).
-- The remaining intent keeps the original cages not yet done, idle ROVs, forbidden cages and depth
-  limits; assignments keep only their remaining cages, and an ROV that is no longer capable loses
-  its assignment: its cages go to the others, so the other assignments stop being exclusive
-  when that leaves cages without an owner. The battery cap is dropped: it is already in the
-  plan-level batteries.
+- A stranded ROV (``stranded``, :mod:`aquachat.mission.failsafe`) has every thruster failed in
+  ``health`` (a replanner gives it no work) and its position is where it stays; a cage whose
+  helix passes it is *blocked* (:attr:`MissionState.blocked_cages`) and left out of the
+  remaining cages.
+- The remaining intent keeps the original cages not yet done (and not blocked), idle ROVs,
+  forbidden cages and depth limits; assignments keep only their remaining cages, and an ROV
+  that is no longer capable loses its assignment: its cages go to the others, so the other
+  assignments stop being exclusive when that leaves cages without an owner. The battery cap is
+  dropped: it is already in the plan-level batteries.
 """
 
 from __future__ import annotations
@@ -45,12 +49,18 @@ from aquachat.planning.validator import validate_plan
 from aquachat.world.models import Scenario
 
 __all__ = [
+    "BLOCKING_DISTANCE_M",
     "ExactReplanner",
     "MissionState",
     "ReplanError",
     "Replanner",
     "validate_replan",
 ]
+
+
+BLOCKING_DISTANCE_M: float = 2.5
+"""A stranded ROV closer than this (m) to a cage's inspection helix blocks that cage: the
+default minimum ROV separation (2 m) plus a margin."""
 
 
 class ReplanError(RuntimeError):
@@ -70,7 +80,8 @@ class MissionState:
     t_s : float
         Simulated time of the trigger, s.
     reason : str
-        ``"fault"``, ``"battery"`` or ``"blocked_path"``.
+        ``"fault"``, ``"battery"``, ``"blocked_path"`` or ``"stranded"`` (an ROV was left
+        where it is).
     trigger_rov : str or None
         The ROV whose event triggered the replan.
     positions : dict
@@ -117,9 +128,26 @@ class MissionState:
 
     @property
     def remaining_cages(self) -> tuple[str, ...]:
-        """Cages of the intent not yet inspected, in intent order."""
-        done = set(self.cages_done)
+        """Cages of the intent not yet inspected, in intent order, less those a stranded ROV
+        blocks (:attr:`blocked_cages`)."""
+        done = set(self.cages_done) | set(self.blocked_cages)
         return tuple(c for c in self.intent.cages if c not in done)
+
+    @property
+    def blocked_cages(self) -> dict[str, str]:
+        """Cage -> the stranded ROV that blocks its inspection: one closer than
+        :data:`BLOCKING_DISTANCE_M` to the cage's helix (the standoff circle over the net's depth
+        range), so that no other ROV can inspect it without touching it."""
+        out: dict[str, str] = {}
+        standoff = self.scenario.rules.standoff
+        for rov in self.stranded:
+            x, y, z = self.positions[rov]
+            for c in self.scenario.cages:
+                dr = math.hypot(x - c.x, y - c.y) - standoff
+                dz = max(c.net_bottom - z, z - c.net_top, 0.0)
+                if math.hypot(dr, dz) < BLOCKING_DISTANCE_M:
+                    out.setdefault(c.id, rov)
+        return out
 
     def capable(self, rov_id: str) -> bool:
         """Whether the ROV keeps 4-DOF control with its estimated health (RULES rule 6)."""
