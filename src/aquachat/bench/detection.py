@@ -20,9 +20,16 @@ from numpy.typing import NDArray
 
 from aquachat.guidance.helix import HelixTrajectory
 from aquachat.mission.detection import Detection, DetectorParams, FaultDetector
-from aquachat.mission.telemetry import MotionSensorModel, TelemetryModel, _finite_positive
+from aquachat.mission.telemetry import (
+    MotionSensorModel,
+    Telemetry,
+    TelemetryModel,
+    _finite_positive,
+)
+from aquachat.vehicle.navigation import NavigationLane
 from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.physics import Physics
+from aquachat.vehicle.sensors import ESC_TELEMETRY, realistic_suite
 from aquachat.vehicle.sim import CurrentModel, TrackingTask, VehicleSpec
 from aquachat.vehicle.thruster_config import N_THRUSTERS
 from aquachat.vehicle.thrusters import ThrusterParams
@@ -32,6 +39,7 @@ __all__ = [
     "FaultCase",
     "RunOutcome",
     "evaluate_detection",
+    "evaluate_robust",
     "run_detection_case",
 ]
 
@@ -345,6 +353,9 @@ def run_detection_case(
     motion: bool = True,
     motion_sensor: MotionSensorModel | None = None,
     plant: BlueROV2Params | None = None,
+    plant_thrusters: ThrusterParams | None = None,
+    esc: str = "rpm+current",
+    navigation: bool = False,
     on_step: Callable[[float, FaultDetector, Physics], None] | None = None,
 ) -> RunOutcome:
     """Fly one BlueROV2 along a trajectory with an optional fault and run the detector.
@@ -381,6 +392,20 @@ def run_detection_case(
     plant : BlueROV2Params or None
         The simulated vehicle; the controller and the detector keep the nominal model, so a
         different value models parameter mismatch.
+    plant_thrusters : ThrusterParams or None
+        The simulated thrusters (lag and thrust-per-rpm^2 error, e.g.
+        :meth:`ThrusterParams.perturbed`); the controller and the detector keep the nominal
+        T200 model.
+    esc : {"rpm+current", "current", "none"}
+        What the ESCs report (:data:`aquachat.vehicle.sensors.ESC_TELEMETRY`): ``"current"``
+        drops the rpm of ``telemetry``; ``"none"`` (the stock Basic ESC) gives the detector no
+        telemetry at all, only the motion measurements.
+    navigation : bool
+        The controller flies on the navigation filter's estimate
+        (:class:`aquachat.vehicle.navigation.NavigationLane` with the realistic sensor suite:
+        USBL 0.05 m at 1 Hz, DVL, depth, compass) instead of the true state, so its commands
+        carry the estimate's noise; the detector's motion measurements stay those of
+        ``motion_sensor``.
     on_step : callable(t, detector, physics) or None
         Optional observer (plotting, logging) called after each detector update.
     """
@@ -392,7 +417,9 @@ def run_detection_case(
     tel = telemetry or TelemetryModel.with_random_bias(rng)
     traj = trajectory if trajectory is not None else HelixTrajectory()
     task = TrackingTask(VehicleSpec(traj), bparams, thrusters, dt)  # type: ignore[arg-type]
-    phys = Physics(1, plant or bparams, thrusters, dt=dt)
+    if esc not in ESC_TELEMETRY:
+        raise ValueError(f"run_detection_case esc = {esc!r} is not one of {ESC_TELEMETRY}")
+    phys = Physics(1, plant or bparams, plant_thrusters or thrusters, dt=dt)
     p0, _, y0, _ = traj.sample(0.0)  # type: ignore[attr-defined]
     phys.set_pose(0, p0, y0)
     det = FaultDetector(params, dt, thrusters=thrusters)
@@ -411,6 +438,11 @@ def run_detection_case(
     excited: list[float | None] = [None] * len(faults)
     min_cmd = params.min_command_n
     nu_prev = phys.nu[0].copy()
+    lane = (
+        NavigationLane(realistic_suite(), bparams, phys.eta[0].copy(), rng)
+        if navigation
+        else None
+    )
     steps = int(round(duration_s / dt))
     errs = np.empty(steps)
     for k in range(steps):
@@ -424,7 +456,12 @@ def run_detection_case(
                 phys.set_health(0, np.where(health_true == 0.0, 0.0, 1.0))
             else:
                 eff[i] = f.health
-        task.command_into(phys.eta[0], phys.nu[0], t, cmd, dem, ach)
+        if lane is None:
+            task.command_into(phys.eta[0], phys.nu[0], t, cmd, dem, ach)
+        else:
+            est = lane.step(t, phys.eta[0], phys.nu[0], cmd)
+            task.water_estimate[:] = est.water
+            task.command_into(est.eta, est.nu, t, cmd, dem, ach)
         errs[k] = math.dist(task.ref[:3], phys.eta[0, :3])
         plant_cmd[0] = cmd * eff
         if use_current:
@@ -432,6 +469,10 @@ def run_detection_case(
             current.disturbance_into(phys.eta, gust, dt, rng, tau_d)
         phys.step(plant_cmd, tau_d)
         meas = tel.measure(phys.thrust[0], cmd, health_true, rng)
+        if esc == "none":
+            meas = None
+        elif esc == "current" and meas.rpm is not None:
+            meas = Telemetry(current_a=meas.current_a)
         if motion:
             nu_now, acc = msensor.measure(nu_prev, phys.nu[0], dt, rng)
             nu_prev = nu_now
@@ -554,6 +595,100 @@ def evaluate_detection(
                 dt=dt,
                 motion=motion,
                 plant=plant,
+            )
+        )
+    return DetectionStats(tuple(outcomes))
+
+
+def evaluate_robust(
+    health: float | None,
+    n_runs: int,
+    rng: np.random.Generator,
+    *,
+    esc: str = "rpm+current",
+    degraded_reads: Literal["thrust", "command"] = "command",
+    duration_s: float = 60.0,
+    onset_range_s: Sequence[float] = (30.0, 45.0),
+    fraction: float = 0.3,
+    hydro_fraction: float = 0.0,
+    max_current_n: float = 5.0,
+    gust_std_n: float = 1.0,
+    params: DetectorParams | None = None,
+    dt: float = 0.02,
+) -> DetectionStats:
+    """A seeded batch of helix runs whose plant thrusters differ from the detector's model.
+
+    Each run draws, from its own generator (seeded from ``rng``): the plant's thrusters
+    (:meth:`ThrusterParams.perturbed`: every lag time constant and thrust coefficient times
+    ``1 + U(-fraction, fraction)``), optionally the plant's rigid-body and hydrodynamic
+    parameters (:meth:`BlueROV2Params.perturbed` with ``hydro_fraction``), ESC current biases
+    (std 0.02 A), the helix start and direction, a constant current ``U(0, max_current_n)`` N
+    of random direction plus gusts, and -- unless ``health`` is None -- one fault on a uniformly
+    drawn thruster at an onset ``U(*onset_range_s)`` s (the time before it is the detector's
+    learning time on a healthy vehicle).
+
+    Parameters
+    ----------
+    health : float or None
+        The fault: 0 failed (0 N, reads 0 A / 0 rpm), 0 < h < 1 degraded (delivers ``h`` times
+        its thrust), None fault-free.
+    n_runs : int
+    rng : numpy.random.Generator
+        The only source of randomness.
+    esc : {"rpm+current", "current", "none"}
+        What the ESCs report (see :func:`run_detection_case`).
+    degraded_reads : {"command", "thrust"}
+        What a degraded thruster's telemetry follows (:class:`TelemetryModel`): ``"command"``
+        (default: a fouled or damaged prop spinning at the commanded rpm, invisible to the
+        telemetry) or ``"thrust"`` (a weak motor).
+    duration_s : float
+        Length of each run, s.
+    onset_range_s : (float, float)
+        Onset window, s.
+    fraction, hydro_fraction : float
+        Relative model error of the thrusters (lag, thrust coefficient) and of the vehicle.
+
+    Returns
+    -------
+    DetectionStats
+    """
+    if int(n_runs) != n_runs or n_runs < 1:
+        raise ValueError(f"evaluate_robust n_runs = {n_runs!r} must be an integer >= 1")
+    lo_s, hi_s = (float(x) for x in onset_range_s)
+    if not 0.0 <= lo_s <= hi_s < duration_s:
+        raise ValueError(
+            f"evaluate_robust onset_range_s = {onset_range_s!r} must satisfy "
+            f"0 <= lo <= hi < duration_s = {duration_s!r}"
+        )
+    outcomes = []
+    for _ in range(int(n_runs)):
+        run_rng = np.random.default_rng(rng.integers(2**63))
+        plant_thr = ThrusterParams().perturbed(run_rng, fraction)
+        plant = BlueROV2Params().perturbed(run_rng, hydro_fraction) if hydro_fraction else None
+        tel = TelemetryModel.with_random_bias(run_rng, degraded_reads=degraded_reads)
+        traj = _random_helix(run_rng)
+        ang = run_rng.uniform(0.0, 2.0 * math.pi)
+        mag = run_rng.uniform(0.0, max_current_n)
+        current = CurrentModel(
+            force=(mag * math.cos(ang), mag * math.sin(ang), 0.0), gust_std=gust_std_n
+        )
+        fault = None
+        if health is not None:
+            thr = int(run_rng.integers(1, N_THRUSTERS + 1))
+            fault = FaultCase(thr, float(run_rng.uniform(lo_s, hi_s)), float(health))
+        outcomes.append(
+            run_detection_case(
+                fault,
+                run_rng,
+                duration_s=duration_s,
+                params=params,
+                telemetry=tel,
+                current=current,
+                trajectory=traj,
+                dt=dt,
+                plant=plant,
+                plant_thrusters=plant_thr,
+                esc=esc,
             )
         )
     return DetectionStats(tuple(outcomes))

@@ -89,6 +89,7 @@ __all__ = [
     "MotionSensorModel",
     "Telemetry",
     "TelemetryModel",
+    "Withdrawal",
     "rpm_from_thrust",
     "thrust_from_rpm",
 ]
@@ -150,6 +151,34 @@ class DetectorParams:
     motion_holdoff_s : float
         After a motion-based declaration, no other for this long (the estimate re-converges;
         one fault at a time), s.
+    lag_tolerance : float
+        Relative uncertainty of the thruster lag time constant (0.5: the real lag may be
+        anywhere in ``[0.5, 1.5] tau``, 0.1-0.3 s for the T200's 0.2 s). The telemetry path runs
+        the lag at both ends and judges the measured thrust against the *smaller* of the two
+        expected thrusts, so a lag error alone never looks like a deficit.
+    effectiveness_prior_std : float
+        Prior standard deviation of each thruster's effectiveness in the motion estimator at
+        the start (small: the nominal map is trusted at first; the random walk of
+        ``effectiveness_drift`` then lets the estimate reach a thrust-per-rpm^2 error of
+        +-30 % within seconds, and the baseline learns it).
+    motion_relative_threshold : float
+        Deficit against the learnt baseline, ``1 - d / baseline``, the motion path must see
+        (0 < value < 1; with ``motion_z`` and ``motion_confirm_s``).
+    baseline_window_s : float
+        Time constant of the learnt effectiveness baseline of each thruster (a running mean of
+        the well-determined motion estimates while the thruster is judged healthy), s.
+    baseline_learn_s : float
+        Well-determined time a thruster needs before its baseline is trusted, s.
+    baseline_max_std : float
+        A motion estimate counts for the baseline only when its standard deviation is below
+        this (the thruster is excited enough to be identified).
+    motion_cusum_h : float
+        Confirmation level of the motion path's CUSUM of the deficit above its allowance,
+        deficit x s (0.3: a deficit 0.3 above the allowance confirms in 1 s).
+    withdraw_s : float
+        A hypothesis (a deficit not yet confirmed) is withdrawn as soon as the deficit is gone;
+        a declared *degraded* thruster whose deficit stays gone (effectiveness above
+        ``1 - threshold / 2``) for this long is withdrawn too (health back to 1), s.
     """
 
     window_s: float = 0.2
@@ -170,9 +199,17 @@ class DetectorParams:
     disturbance_drift_n: float = 0.7
     heave_drift_n: float = 0.05
     motion_deficit_threshold: float = 0.4
-    motion_z: float = 5.0
+    motion_z: float = 1.0
     motion_confirm_s: float = 1.0
     motion_holdoff_s: float = 5.0
+    lag_tolerance: float = 0.5
+    effectiveness_prior_std: float = 0.01
+    motion_relative_threshold: float = 0.2
+    baseline_window_s: float = 30.0
+    baseline_learn_s: float = 10.0
+    baseline_max_std: float = 0.2
+    withdraw_s: float = 3.0
+    motion_cusum_h: float = 0.3
 
     def __post_init__(self) -> None:
         for name in (
@@ -188,9 +225,13 @@ class DetectorParams:
             "heave_drift_n",
             "motion_z",
             "motion_confirm_s",
+            "baseline_window_s",
+            "baseline_max_std",
+            "withdraw_s",
+            "motion_cusum_h",
         ):
             _finite_positive("DetectorParams", name, getattr(self, name))
-        for name in ("confirm_s", "motion_holdoff_s", "current_bias_std_a"):
+        for name in ("confirm_s", "motion_holdoff_s", "current_bias_std_a", "baseline_learn_s"):
             _finite_positive("DetectorParams", name, getattr(self, name), allow_zero=True)
         for name in ("current_noise_a", "rpm_noise"):
             _finite_positive("DetectorParams", name, getattr(self, name))
@@ -207,6 +248,13 @@ class DetectorParams:
                 f"DetectorParams.motion_deficit_threshold = {self.motion_deficit_threshold!r} is "
                 "outside the limit (0, 1)"
             )
+        _finite_positive("DetectorParams", "effectiveness_prior_std", self.effectiveness_prior_std)
+        for name in ("lag_tolerance", "motion_relative_threshold"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and 0.0 <= v < 1.0) or (
+                name == "motion_relative_threshold" and v == 0.0
+            ):
+                raise ValueError(f"DetectorParams.{name} = {v!r} is outside the limit [0, 1)")
         top = 1.0 - self.deficit_threshold
         if not (math.isfinite(self.fail_below) and 0.0 <= self.fail_below < top):
             raise ValueError(
@@ -228,12 +276,15 @@ class Detection:
     health_estimate : float
         Estimated health at the declaration (0 = failed), in [0, 1].
     kind : {"failed", "degraded"}
+    source : {"telemetry", "motion"}
+        Which path confirmed it: the ESC telemetry residual or the motion estimator.
     """
 
     t: float
     thruster: int
     health_estimate: float
     kind: Literal["failed", "degraded"]
+    source: Literal["telemetry", "motion"] = "telemetry"
 
     @property
     def index(self) -> int:
@@ -241,16 +292,39 @@ class Detection:
         return self.thruster - 1
 
 
+@dataclass(frozen=True)
+class Withdrawal:
+    """A fault hypothesis that did not confirm, or a degraded declaration taken back.
+
+    Attributes
+    ----------
+    t : float
+        Time, s.
+    thruster : int
+        1-based thruster number.
+    what : {"hypothesis", "declaration"}
+    """
+
+    t: float
+    thruster: int
+    what: Literal["hypothesis", "declaration"]
+
+
 @njit(cache=True)
 def _detector_kernel(
-    cmd, cur, rpm, has_rpm, e, rho, timer, sr, nr, kind, source, health, bias, lo, hi, p, new
+    cmd, cur, rpm, has_tel, has_rpm, e, e_f, e_s, rho, timer, sr, nr, kind, source, health,
+    bias, wtimer, lo, hi, p, new, wd
 ):
     # pragma: no cover - compiled
-    """One step of every thruster; writes new[i] = 1 for a new declaration; returns their count.
+    """One step of every thruster; writes new[i] = 1 for a new declaration, wd[i] = 1 for a
+    withdrawn degraded declaration and 2 for a withdrawn hypothesis; returns the number of new
+    declarations.
 
     p = [a_lag, alpha_rho, alpha_bias, min_cmd, deficit_thr, confirm_s, dt, fail_below, V,
-         c_fwd, c_rev, k_fwd, k_rev, sig_I, sig_rpm, max_ratio_noise, F_max_fwd, F_max_rev]
+         c_fwd, c_rev, k_fwd, k_rev, sig_I, sig_rpm, max_ratio_noise, F_max_fwd, F_max_rev,
+         a_lag_fast, a_lag_slow, withdraw_s]
     (the bounds ``lo, hi`` follow ``health``; the caller sets them after its own changes).
+    Without telemetry (``has_tel`` False) only the expected thrusts advance.
     """
     a_lag = p[0]
     alpha = p[1]
@@ -266,17 +340,28 @@ def _detector_kernel(
     count = 0
     for i in range(e.shape[0]):
         new[i] = 0
+        wd[i] = 0
         c = min(max(cmd[i], lo[i]), hi[i])
         e[i] = c + (e[i] - c) * a_lag
+        e_f[i] = c + (e_f[i] - c) * p[18]
+        e_s[i] = c + (e_s[i] - c) * p[19]
         ei = e[i]
-        mag = abs(ei)
-        if kind[i] == 2:
+        if not has_tel or kind[i] == 2:
             continue
-        if mag < 0.02:  # thruster idle: learn the current offset
+        if max(abs(ei), abs(e_f[i]), abs(e_s[i])) < 0.02:  # idle: learn the current offset
             bias[i] += alpha_b * (cur[i] - bias[i])
+        # the lowest thrust any lag in the tolerance band predicts (same sign as e)
+        if e_f[i] * ei <= 0.0 or e_s[i] * ei <= 0.0:
+            continue
+        ej = ei
+        if abs(e_f[i]) < abs(ej):
+            ej = e_f[i]
+        if abs(e_s[i]) < abs(ej):
+            ej = e_s[i]
+        mag = abs(ej)
         if mag < min_cmd:
             continue
-        fwd = ei >= 0.0
+        fwd = ej >= 0.0
         cp = p[9] if fwd else p[10]
         kk = p[11] if fwd else p[12]
         # thrust implied by the current (no sign: take the expected one)
@@ -300,7 +385,7 @@ def _detector_kernel(
             den += w_r
         if 1.0 / (math.sqrt(den) * mag) > p[15]:  # ratio too noisy at this thrust: skip
             continue
-        r = (num / den) / ei
+        r = (num / den) / ej
         rho[i] += alpha * (r - rho[i])
         suspicious = 1.0 - rho[i] > thr
         if kind[i] == 1:  # declared degraded: refine (mean since the suspicion began)
@@ -310,6 +395,21 @@ def _detector_kernel(
                 health[i] = min(max(sr[i] / nr[i], 0.0), 1.0)
                 lo[i] = -p[17] * health[i]
                 hi[i] = p[16] * health[i]
+                # withdrawn when the deficit stays gone
+                if 1.0 - rho[i] < 0.5 * thr:
+                    wtimer[i] += dt
+                else:
+                    wtimer[i] = 0.0
+                if wtimer[i] >= p[20] - 1e-12:
+                    kind[i] = 0
+                    source[i] = 0
+                    health[i] = 1.0
+                    lo[i] = -p[17]
+                    hi[i] = p[16]
+                    wtimer[i] = 0.0
+                    timer[i] = 0.0
+                    wd[i] = 1
+                    continue
             if suspicious and rho[i] < fail_below:
                 timer[i] += dt
             else:
@@ -323,6 +423,8 @@ def _detector_kernel(
                 count += 1
             continue
         if not suspicious:
+            if timer[i] >= 0.5 * confirm:
+                wd[i] = 2  # a hypothesis that did not confirm
             timer[i] = 0.0
             continue
         if timer[i] == 0.0:
@@ -335,6 +437,7 @@ def _detector_kernel(
             est = sr[i] / nr[i]
             new[i] = 1
             count += 1
+            wtimer[i] = 0.0
             if est < fail_below:
                 kind[i] = 2
                 health[i] = 0.0
@@ -353,21 +456,28 @@ _N_MOTION = N_THRUSTERS + 3  # effectiveness deficits (6) + body force bias X, Y
 @njit(cache=True)
 def _motion_kernel(
     eta, nu, acc, e, e_prev, f_prev, ws, theta, pmat, kmat, minv_k, pv, q, r, pcap, mst,
-    kind, source, health, timer, lo, hi, dp, new
+    kind, source, health, timer, cs, cs_max, base, bn, wtimer, lo, hi, dp, new, wd
 ):
     # pragma: no cover - compiled
     """Kalman update of theta = [d_i - 1 (6), b_X, b_Y, b_Z] from one measured acceleration,
-    then the declarations; returns their number.
+    then the hypotheses and declarations; returns the number of new declarations.
 
     Model: ``acc = 1/2 (f_k + f_k+1) + M^-1 (K diag(e_bar) (d - 1) + b) + v`` with
     ``f = nu_dot(eta, nu, K e)`` from the one dynamics function, ``e_bar`` the mean expected
     thrust over the step, ``v`` white noise of variance ``r``; random-walk parameters
     (variance ``q`` per step, not grown past ``pcap``).
 
-    mst = [has_prev, holdoff_left_s]; dp = [thr, z, confirm_s, dt, fail_below, holdoff_s,
-    F_max_fwd, F_max_rev]. A thruster whose deficit exceeds ``thr`` and ``z`` standard deviations
-    for ``confirm_s`` is declared (one at a time: the largest z-score; none for ``holdoff_s``
-    after a declaration, while the estimate re-converges).
+    mst = [has_prev, holdoff_left_s]; dp = [thr_abs, z, confirm_s, dt, fail_below, holdoff_s,
+    F_max_fwd, F_max_rev, thr_rel, n_window, n_learn, base_max_std, withdraw_s, cusum_h].
+    Per thruster the deficit is ``rel = 1 - d / ref``: ``ref`` the learnt baseline ``base``
+    once ``bn >= n_learn`` determined samples went into it (allowance ``thr_rel``), else 1
+    (allowance ``thr_abs``). The CUSUM ``cs = max(0, cs + (rel - allowance) dt)`` opens a
+    hypothesis when it leaves 0; it is confirmed when ``cs >= cusum_h`` after at least
+    ``confirm_s`` with ``rel > z sd / ref`` (one at a time: the largest ``cs``; none for
+    ``holdoff_s`` after a declaration, while the estimate re-converges) and withdrawn when
+    ``cs`` returns to 0 (``wd = 2`` when it had reached half of ``cusum_h``). A declared
+    degraded thruster whose deficit stays below half the allowance for ``withdraw_s`` is
+    withdrawn (``wd = 1``, health 1).
     """
     n = theta.shape[0]
     tau = ws[0, :6]
@@ -412,8 +522,7 @@ def _motion_kernel(
         f_prev[i] = f_now[i]
         e_prev[i] = e[i]
     mst[0] = 1.0
-    # declarations
-    thr = dp[0]
+    # hypotheses and declarations
     z = dp[1]
     confirm = dp[2]
     dt = dp[3]
@@ -422,39 +531,81 @@ def _motion_kernel(
     best_z = 0.0
     for i in range(kind.shape[0]):
         new[i] = 0
+        wd[i] = 0
         if kind[i] == 2 or (kind[i] == 1 and source[i] == 1):
             timer[i] = 0.0
             continue  # failed, or degraded by the telemetry path (which refines it)
         d = 1.0 + theta[i]
         sd = math.sqrt(max(pmat[i, i], 1e-30))
-        deficit = 1.0 - d
-        if kind[i] == 1:  # declared by this estimator: refine
-            health[i] = min(max(d, fail_below), 1.0)
+        learnt = bn[i] >= dp[10]
+        ref = base[i] if learnt else 1.0
+        thr = dp[8] if learnt else dp[0]
+        rel = 1.0 - d / ref
+        sd_rel = sd / ref
+        if kind[i] == 1:  # declared by this estimator: refine, or withdraw
+            health[i] = min(max(d / ref, fail_below), 1.0)
             lo[i] = -dp[7] * health[i]
             hi[i] = dp[6] * health[i]
-        if deficit > thr and deficit > z * sd:
+            timer[i] = 0.0
+            if rel < 0.5 * thr:
+                wtimer[i] += dt
+            else:
+                wtimer[i] = 0.0
+            if wtimer[i] >= dp[12] - 1e-12:
+                kind[i] = 0
+                source[i] = 0
+                health[i] = 1.0
+                lo[i] = -dp[7]
+                hi[i] = dp[6]
+                wtimer[i] = 0.0
+                wd[i] = 1
+            continue
+        # CUSUM of the deficit above its allowance (deficit x seconds), held at 0 while the
+        # estimate re-converges after a declaration
+        cs[i] = max(cs[i] + (rel - thr) * dt, 0.0) if mst[1] <= 0.0 else 0.0
+        if cs[i] > 0.0:
             timer[i] += dt
         else:
+            if timer[i] > 0.0 and cs_max[i] >= 0.5 * dp[13]:
+                wd[i] = 2  # a hypothesis that did not confirm
             timer[i] = 0.0
-        if timer[i] >= confirm - 1e-12 and kind[i] == 0:
-            if deficit / sd > best_z:
-                best_z = deficit / sd
-                best = i
+            cs_max[i] = 0.0
+            if sd < dp[11]:  # judged healthy and determined: learn the baseline
+                bn[i] += 1.0
+                base[i] += (d - base[i]) / min(bn[i], dp[9])
+        cs_max[i] = max(cs_max[i], cs[i])
+        if (
+            cs[i] >= dp[13]
+            and timer[i] >= confirm - 1e-12
+            and rel > z * sd_rel
+            and cs[i] > best_z
+        ):
+            best_z = cs[i]
+            best = i
     if mst[1] > 0.0:
         mst[1] -= dt
         return 0
     if best < 0:
         return 0
     i = best
-    kind[i] = 1
+    ref = base[i] if bn[i] >= dp[10] else 1.0
+    est = (1.0 + theta[i]) / ref
+    if est < fail_below:
+        kind[i] = 2
+        health[i] = 0.0
+    else:
+        kind[i] = 1
+        health[i] = min(est, 1.0)
     source[i] = 2
-    health[i] = min(max(1.0 + theta[i], fail_below), 1.0)
     lo[i] = -dp[7] * health[i]
     hi[i] = dp[6] * health[i]
     new[i] = 1
+    wtimer[i] = 0.0
     mst[1] = dp[5]
     for j in range(kind.shape[0]):
         timer[j] = 0.0
+        cs[j] = 0.0
+        cs_max[j] = 0.0
     return 1
 
 
@@ -518,6 +669,9 @@ class FaultDetector:
                 params.max_ratio_noise,
                 self.thrusters.max_forward_n,
                 self.thrusters.max_reverse_n,
+                math.exp(-self.dt / (self.thrusters.time_constant_s * (1 - params.lag_tolerance))),
+                math.exp(-self.dt / (self.thrusters.time_constant_s * (1 + params.lag_tolerance))),
+                params.withdraw_s,
             ]
         )
         kmat = np.ascontiguousarray(BLUEROV2_K if K is None else K, dtype=np.float64)
@@ -538,6 +692,8 @@ class FaultDetector:
         self._zeros = np.zeros(self.n_thrusters)
         self._new = np.zeros(self.n_thrusters, dtype=np.int64)
         self._new_m = np.zeros(self.n_thrusters, dtype=np.int64)
+        self._wd = np.zeros(self.n_thrusters, dtype=np.int64)
+        self._wd_m = np.zeros(self.n_thrusters, dtype=np.int64)
         self._level = np.zeros(6)
         self._ws = np.zeros((6, _N_MOTION))
         self._dp = np.array(
@@ -550,14 +706,28 @@ class FaultDetector:
                 params.motion_holdoff_s,
                 self.thrusters.max_forward_n,
                 self.thrusters.max_reverse_n,
+                params.motion_relative_threshold,
+                max(params.baseline_window_s / self.dt, 1.0),
+                params.baseline_learn_s / self.dt,
+                params.baseline_max_std,
+                params.withdraw_s,
+                params.motion_cusum_h,
             ]
         )
+        self._prior_std = params.effectiveness_prior_std
         self.reset()
 
     def reset(self) -> None:
         """Forget all declarations and filter states (all thrusters healthy)."""
         n = self.n_thrusters
         self._e = np.zeros(n)
+        self._e_f = np.zeros(n)
+        self._e_s = np.zeros(n)
+        self._wtimer = np.zeros(n)
+        self._wtimer_m = np.zeros(n)
+        self._base = np.ones(n)
+        self._bn = np.zeros(n)
+        self._withdrawals: list[Withdrawal] = []
         self._rho = np.ones(n)
         self._timer = np.zeros(n)
         self._sum = np.zeros(n)
@@ -570,17 +740,19 @@ class FaultDetector:
         self._detections: list[Detection] = []
         # motion estimator
         self._theta = np.zeros(_N_MOTION)
-        self._pmat = np.diag([0.01**2] * n + [5.0**2, 5.0**2, 1.0**2])
+        self._pmat = np.diag([self._prior_std**2] * n + [5.0**2, 5.0**2, 1.0**2])
         self._f_prev = np.zeros(6)
         self._e_prev = np.zeros(n)
         self._mst = np.zeros(2)
         self._mtimer = np.zeros(n)
+        self._cs = np.zeros(n)
+        self._cs_max = np.zeros(n)
 
     def update(
         self,
         t: float,
         thrust_cmd: NDArray[np.float64],
-        telemetry: Telemetry,
+        telemetry: Telemetry | None,
         *,
         nu: NDArray[np.float64] | None = None,
         nu_dot_meas: NDArray[np.float64] | None = None,
@@ -594,8 +766,9 @@ class FaultDetector:
             Time of the measurements, s (end of the step the command was applied over).
         thrust_cmd : ndarray (6,)
             The allocator's command applied during the step, N.
-        telemetry : Telemetry
-            ESC telemetry sampled at ``t``.
+        telemetry : Telemetry or None
+            ESC telemetry sampled at ``t``; None for a vehicle whose ESCs report nothing (the
+            stock Basic ESC): then only the motion path (``nu``, ``nu_dot_meas``) judges.
         nu : ndarray (6,), optional
             Measured body velocity at ``t`` [u, v, w, p, q, r] (m/s, rad/s; DVL + gyro).
         nu_dot_meas : ndarray (6,), optional
@@ -605,34 +778,33 @@ class FaultDetector:
             NED pose at ``t`` (only roll and pitch matter: restoring forces); default level.
         """
         cmd = np.ascontiguousarray(thrust_cmd, dtype=np.float64)
-        cur = np.ascontiguousarray(telemetry.current_a, dtype=np.float64)
+        has_tel = telemetry is not None
+        cur = (
+            np.ascontiguousarray(telemetry.current_a, dtype=np.float64)
+            if telemetry is not None
+            else self._zeros
+        )
         if cmd.shape != (self.n_thrusters,) or cur.shape != (self.n_thrusters,):
             raise ValueError(
                 f"thrust_cmd and telemetry.current_a must have shape ({self.n_thrusters},), got "
                 f"{cmd.shape} and {cur.shape}"
             )
-        has_rpm = telemetry.rpm is not None
-        rpm = np.ascontiguousarray(telemetry.rpm, dtype=np.float64) if has_rpm else self._zeros
+        has_rpm = telemetry is not None and telemetry.rpm is not None
+        rpm = (
+            np.ascontiguousarray(telemetry.rpm, dtype=np.float64)
+            if telemetry is not None and telemetry.rpm is not None
+            else self._zeros
+        )
         count = _detector_kernel(
-            cmd,
-            cur,
-            rpm,
-            has_rpm,
-            self._e,
-            self._rho,
-            self._timer,
-            self._sum,
-            self._cnt,
-            self._kind,
-            self._source,
-            self._health,
-            self._bias,
-            self._lo,
-            self._hi,
-            self._p,
-            self._new,
+            cmd, cur, rpm, has_tel, has_rpm, self._e, self._e_f, self._e_s, self._rho,
+            self._timer, self._sum, self._cnt, self._kind, self._source, self._health,
+            self._bias, self._wtimer, self._lo, self._hi, self._p, self._new, self._wd,
         )
         new = self._new
+        wd = self._wd
+        n_wd = int(wd.any())
+        if count:  # the motion estimate re-converges around the new fault first
+            self._mst[1] = self.params.motion_holdoff_s
         if self.params.use_motion and nu is not None and nu_dot_meas is not None:
             nu_a = np.ascontiguousarray(nu, dtype=np.float64)
             acc = np.ascontiguousarray(nu_dot_meas, dtype=np.float64)
@@ -643,34 +815,20 @@ class FaultDetector:
                     f"{acc.shape} and {eta_a.shape}"
                 )
             cm = _motion_kernel(
-                eta_a,
-                nu_a,
-                acc,
-                self._e,
-                self._e_prev,
-                self._f_prev,
-                self._ws,
-                self._theta,
-                self._pmat,
-                self._K,
-                self._minv_k,
-                self._pv,
-                self._q,
-                self._r,
-                self._pcap,
-                self._mst,
-                self._kind,
-                self._source,
-                self._health,
-                self._mtimer,
-                self._lo,
-                self._hi,
-                self._dp,
-                self._new_m,
+                eta_a, nu_a, acc, self._e, self._e_prev, self._f_prev, self._ws, self._theta,
+                self._pmat, self._K, self._minv_k, self._pv, self._q, self._r, self._pcap,
+                self._mst, self._kind, self._source, self._health, self._mtimer, self._cs,
+                self._cs_max, self._base,
+                self._bn, self._wtimer_m, self._lo, self._hi, self._dp, self._new_m, self._wd_m,
             )
             if cm:
                 new = new | self._new_m
                 count += cm
+            if self._wd_m.any():
+                wd = np.where(wd > 0, wd, self._wd_m)
+                n_wd = 1
+        if n_wd:
+            self._record_withdrawals(t, wd)
         if count == 0:
             return []
         out = []
@@ -682,10 +840,40 @@ class FaultDetector:
                     thruster=int(i) + 1,
                     health_estimate=float(self._health[i]),
                     kind=_KIND_NAMES[k],  # type: ignore[arg-type]
+                    source="motion" if self._source[i] == 2 else "telemetry",
                 )
             )
         self._detections.extend(out)
         return out
+
+    def _record_withdrawals(self, t: float, wd: NDArray[np.int64]) -> None:
+        """Append a :class:`Withdrawal` per nonzero entry of ``wd`` (1: a degraded declaration,
+        2: a hypothesis)."""
+        for i in np.flatnonzero(wd):
+            self._withdrawals.append(
+                Withdrawal(
+                    t=float(t),
+                    thruster=int(i) + 1,
+                    what="declaration" if wd[i] == 1 else "hypothesis",
+                )
+            )
+
+    @property
+    def withdrawals(self) -> tuple[Withdrawal, ...]:
+        """Hypotheses that did not confirm (those that had lasted half of the confirmation time)
+        and degraded declarations taken back, since the last :meth:`reset`, in order."""
+        return tuple(self._withdrawals)
+
+    @property
+    def effectiveness_baseline(self) -> NDArray[np.float64]:
+        """Learnt healthy effectiveness per thruster (6,) of the motion path (1 until learnt):
+        the thrust-per-rpm^2 error against the nominal T200 map."""
+        return self._base.copy()
+
+    @property
+    def baseline_learnt(self) -> NDArray[np.bool_]:
+        """Per thruster (6,): whether the motion path trusts its learnt baseline yet."""
+        return self._bn >= self._dp[10]
 
     @property
     def motion_effectiveness(self) -> NDArray[np.float64]:
