@@ -79,11 +79,13 @@ def _row(case: int, clear: float, sep: float | None, status: dict[str, str]) -> 
 def test_summary_medians_worst_and_reasons() -> None:
     rows = [_row(0, 0.5, 10.0, {"ROV1": "docked at docking_station_1"}),
             _row(1, 0.4, 3.0, {"ROV1": "stranded: battery empty 12 m from docking_station_2"}),
-            _row(2, 0.45, 20.0, {"ROV1": "stranded: battery empty 40 m from docking_station_1"})]
+            _row(2, 0.45, 20.0, {"ROV1": "stranded: battery empty 40 m from docking_station_2"}),
+            _row(3, 0.6, 30.0, {"ROV2": "stranded: no thrust in heave after T5,T6 failed"})]
     s = summarize(rows)
-    assert s.min_clearance_median_m == 0.45 and s.min_clearance_worst_m == 0.4
-    assert s.min_separation_median_m == 10.0 and s.min_separation_worst_m == 3.0
-    assert s.worst_case == 1 and s.n_stranded_rovs == 2
-    assert s.stranded_reasons == {"battery empty N m from docking_station_N": 2}
+    assert s.min_clearance_median_m == 0.475 and s.min_clearance_worst_m == 0.4
+    assert s.min_separation_median_m == 15.0 and s.min_separation_worst_m == 3.0
+    assert s.worst_case == 1 and s.n_stranded_rovs == 3
+    assert s.stranded_reasons == {"battery empty N m from docking_station_2": 2,
+                                  "no thrust in heave after T5,T6 failed": 1}
     with pytest.raises(ValueError):
         summarize([])

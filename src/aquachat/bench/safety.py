@@ -300,7 +300,8 @@ def summarize(rows: Sequence[SafetyRow]) -> SafetySummary:
     for r in rows:
         for s in r.status.values():
             if s.startswith("stranded"):
-                key = re.sub(r"[0-9]+(\.[0-9]+)?", "N", s.removeprefix("stranded: "))
+                key = re.sub(r"(?<![A-Za-z_])[0-9]+(\.[0-9]+)?", "N",
+                             s.removeprefix("stranded: "))
                 key = key.split(": ")[0]
                 reasons[key] = reasons.get(key, 0) + 1
 
