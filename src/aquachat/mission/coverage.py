@@ -27,13 +27,36 @@ A patch with centre ``c`` and outward normal ``n`` is **seen** from position ``p
   ``|atan2(d_z, d . f)| <= vfov / 2``;
 * within range: ``min_range_m <= |d| <= max_range_m``;
 * facing the camera: the incidence angle between ``n`` and ``-d`` is below
-  ``max_incidence_deg`` (90 deg by default, i.e. just ``n . d < 0``).
+  ``max_incidence_deg`` (90 deg by default, i.e. just ``n . d < 0``);
+* (imaging limits, off in :class:`ForwardCamera`'s defaults, on in :data:`IMAGING_CAMERA`)
+  the camera *axis* within ``max_axis_incidence_deg`` of the net normal, ``f . (-n) >=
+  cos(max_axis_incidence)`` -- this is where a heading error costs: the helix's reference
+  faces the net, a 0.47 rad yaw offset turns the axis 27 deg off the normal -- and sharp
+  enough: the pixel footprint on the net ``|d| * mm_per_px_per_m / cos(ray incidence)`` at most
+  ``max_mm_per_px`` mm (``mm_per_px_per_m = 1000 * 2 tan(hfov / 2) / width_px``).
 
 Defaults: 80 deg horizontal x 64 deg vertical field of view, an approximation of Blue Robotics'
 Low-Light HD USB camera in its housing behind the dome (Blue Robotics lists about 80 deg
 horizontal and 64 deg vertical underwater); range 0.3 m to 4.0 m -- an *assumption* for the
 useful imaging range in fish-farm water (the near limit for focus/overexposure, the far limit
 for turbidity).
+
+Two coverage metrics (both reported, ``summary.json``):
+
+* ``coverage`` (the old metric, :class:`ForwardCamera` defaults): a patch counts once it has
+  been in the field of view, within 0.3-4 m and facing the camera.
+* ``image_coverage`` (:data:`IMAGING_CAMERA`): a patch counts only when a frame shows it well
+  enough to inspect. Camera: the Blue Robotics Low-Light HD USB camera (Sony IMX322, 1920 x
+  1080 px, about 80 deg horizontal field of view underwater; product page
+  https://bluerobotics.com/store/sensors-cameras/cameras/cam-usb-low-light-r1/), so one pixel
+  covers 0.874 mm per metre of range on a surface square to the ray. Required resolution
+  ``max_mm_per_px = 1.0`` mm/px: a net twine of ~2 mm spans two pixels (*assumption*, typical
+  of salmon-net twines and of hole/fouling inspection; a 1.14 m range limit square-on, 0.57 m
+  at 60 deg ray incidence). Camera axis within ``max_axis_incidence_deg = 25`` deg of the net
+  normal (*assumption*: beyond that neighbouring twines overlap and the mesh closes in the
+  image). On the helix at the 0.5 m standoff (radius 3 m around a 2.5 m net) the old metric
+  reads ~1.0 at any heading offset; ``image_coverage`` reads 0.996 with the reference heading
+  and 0.81 with a 0.47 rad offset (``tests/mission/test_coverage_images.py``).
 
 The test runs in a compiled (numba) loop over poses x patches that skips patches already seen,
 about 1 ms per 1000 poses on a 1440-patch net.
@@ -58,6 +81,7 @@ from numpy.typing import ArrayLike, NDArray
 from aquachat.world.models import Cage, Scenario
 
 __all__ = [
+    "IMAGING_CAMERA",
     "ForwardCamera",
     "PatchGrid",
     "NetCoverage",
@@ -78,6 +102,14 @@ class ForwardCamera:
     max_incidence_deg : float
         Largest angle between a patch's outward normal and the direction to the camera, deg,
         in (0, 90]; 90 = the patch only has to face the camera.
+    max_axis_incidence_deg : float
+        Largest angle between the camera axis and a patch's inward normal, deg, in (0, 90]; 90 =
+        no test. A heading error adds to it.
+    width_px : int
+        Horizontal pixels of the image (1920 for the Low-Light HD USB camera).
+    max_mm_per_px : float or None
+        Coarsest usable pixel footprint on the net, mm/px (None: no resolution test); see
+        :meth:`mm_per_px`.
     """
 
     hfov_deg: float = 80.0
@@ -85,8 +117,25 @@ class ForwardCamera:
     min_range_m: float = 0.3
     max_range_m: float = 4.0
     max_incidence_deg: float = 90.0
+    max_axis_incidence_deg: float = 90.0
+    width_px: int = 1920
+    max_mm_per_px: float | None = None
 
     def __post_init__(self) -> None:
+        if int(self.width_px) != self.width_px or self.width_px < 1:
+            raise ValueError(f"ForwardCamera.width_px = {self.width_px!r} must be an integer >= 1")
+        if self.max_mm_per_px is not None and not (
+            math.isfinite(self.max_mm_per_px) and self.max_mm_per_px > 0.0
+        ):
+            raise ValueError(
+                f"ForwardCamera.max_mm_per_px = {self.max_mm_per_px!r} must be finite and > 0"
+            )
+        if not (math.isfinite(self.max_axis_incidence_deg)
+                and 0.0 < self.max_axis_incidence_deg <= 90.0):
+            raise ValueError(
+                f"ForwardCamera.max_axis_incidence_deg = {self.max_axis_incidence_deg!r} is "
+                "outside the limit (0, 90] deg"
+            )
         for name in ("hfov_deg", "vfov_deg", "min_range_m", "max_range_m", "max_incidence_deg"):
             v = getattr(self, name)
             if not math.isfinite(v):
@@ -119,11 +168,45 @@ class ForwardCamera:
         return math.tan(math.radians(self.vfov_deg) / 2.0)
 
     @property
+    def mm_per_px_per_m(self) -> float:
+        """Footprint of one pixel on a surface square to the ray, per metre of range, mm/px/m
+        (``1000 * 2 tan(hfov / 2) / width_px``; 0.874 for 1920 px over 80 deg)."""
+        return 1000.0 * 2.0 * self.tan_half_hfov / self.width_px
+
+    def mm_per_px(self, range_m: float, incidence_rad: float = 0.0) -> float:
+        """Footprint of one pixel on the net at ``range_m`` (m) seen at ray incidence
+        ``incidence_rad`` (rad, between the ray and the net normal), mm/px: range times
+        :attr:`mm_per_px_per_m` over ``cos(incidence)`` (the along-slope stretch)."""
+        c = math.cos(incidence_rad)
+        return math.inf if c <= 0.0 else range_m * self.mm_per_px_per_m / c
+
+    @property
+    def cos_max_axis_incidence(self) -> float:
+        """cos(max_axis_incidence), -1 when not limited (90 deg: no test)."""
+        return -1.0 if self.max_axis_incidence_deg == 90.0 else math.cos(
+            math.radians(self.max_axis_incidence_deg)
+        )
+
+    @property
+    def resolution_gain(self) -> float:
+        """``max_mm_per_px / mm_per_px_per_m`` (m): a patch is sharp enough when
+        ``|d|^2 <= gain * (-n . d)``; infinite when not limited."""
+        if self.max_mm_per_px is None:
+            return math.inf
+        return self.max_mm_per_px / self.mm_per_px_per_m
+
+    @property
     def cos_max_incidence(self) -> float:
         """cos(max_incidence), 0 for the plain facing test."""
         return 0.0 if self.max_incidence_deg == 90.0 else math.cos(
             math.radians(self.max_incidence_deg)
         )
+
+
+IMAGING_CAMERA: ForwardCamera = ForwardCamera(max_axis_incidence_deg=25.0, max_mm_per_px=1.0)
+"""The camera of the ``image_coverage`` metric: the Low-Light HD USB camera (1920 px over 80 deg)
+with the inspection limits of the module docstring (axis within 25 deg of the net normal, at
+most 1.0 mm per pixel on the net)."""
 
 
 @dataclass(frozen=True)
@@ -196,7 +279,7 @@ def _poses(
 
 
 @njit(cache=True)
-def _seen_kernel(cx, cy, cz, nx, ny, px, py, pz, yaw, th, tv, r2min, r2max, cos_inc, seen):  # noqa: E501  # pragma: no cover - compiled
+def _seen_kernel(cx, cy, cz, nx, ny, px, py, pz, yaw, th, tv, r2min, r2max, cos_inc, cos_axis, gain, seen):  # noqa: E501  # pragma: no cover - compiled
     """Mark in ``seen`` (P,) the patches any pose sees (the tests of the module docstring)."""
     n_p = cx.shape[0]
     for k in range(px.shape[0]):
@@ -220,8 +303,16 @@ def _seen_kernel(cx, cy, cz, nx, ny, px, py, pz, yaw, th, tv, r2min, r2max, cos_
             if r2 < r2min or r2 > r2max:
                 continue
             # facing: -n . d > cos_inc |d|  (n horizontal)
-            if -(dx * nx[j] + dy * ny[j]) > cos_inc * math.sqrt(r2):
-                seen[j] = True
+            facing = -(dx * nx[j] + dy * ny[j])
+            if facing <= cos_inc * math.sqrt(r2):
+                continue
+            # camera axis against the net normal: f . (-n) >= cos_axis (f level, n horizontal)
+            if -(cf * nx[j] + sf * ny[j]) < cos_axis:
+                continue
+            # resolution: |d| mm_per_px_per_m / cos(ray incidence) <= max_mm_per_px
+            if r2 > gain * facing:
+                continue
+            seen[j] = True
 
 
 def _seen(
@@ -242,7 +333,7 @@ def _seen(
         q[:, 0].copy(), q[:, 1].copy(), q[:, 2].copy(),
         np.ascontiguousarray(yaw, dtype=np.float64),
         cam.tan_half_hfov, cam.tan_half_vfov, cam.min_range_m**2, cam.max_range_m**2,
-        cam.cos_max_incidence, out,
+        cam.cos_max_incidence, cam.cos_max_axis_incidence, cam.resolution_gain, out,
     )
     return out
 

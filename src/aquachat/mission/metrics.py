@@ -202,6 +202,10 @@ class RovMetrics:
         Station the plan ends at (``None``: any).
     final_soc_pct, min_soc_pct : float or None
         Physical battery at the end / lowest, percent (None when not known).
+    image_coverage : tuple of (cage id, fraction) pairs
+        Net coverage by *usable images*: seen square enough, sharp enough (the imaging camera
+        of :data:`aquachat.mission.coverage.IMAGING_CAMERA`: incidence, mm per pixel, heading);
+        empty when not computed.
     """
 
     rov_id: str
@@ -219,6 +223,7 @@ class RovMetrics:
     intended_station: str | None = None
     final_soc_pct: float | None = None
     min_soc_pct: float | None = None
+    image_coverage: tuple[tuple[str, float], ...] = ()
 
     @property
     def energy_wh(self) -> float:
@@ -274,6 +279,7 @@ class RovMetrics:
             "docked": self.docked,
             "final_soc_pct": None if self.final_soc_pct is None else _f(self.final_soc_pct),
             "min_soc_pct": None if self.min_soc_pct is None else _f(self.min_soc_pct),
+            "image_coverage": {c: _f(v) for c, v in self.image_coverage},
         }
 
 
@@ -293,6 +299,7 @@ def rov_metrics(
     docked_at: str | None = None,
     intended_station: str | None = None,
     soc_pct: ArrayLike | None = None,
+    image_coverage: Mapping[str, float] | None = None,
     hotel_w: float = HOTEL_LOAD_W,
     body_radius_m: float = DEFAULT_BODY_RADIUS_M,
 ) -> RovMetrics:
@@ -340,6 +347,12 @@ def rov_metrics(
         if not 0.0 <= fv <= 1.0:
             raise ValueError(f"coverage[{c!r}] = {v!r} is outside the limit [0, 1]")
         cov[c] = fv
+    img: dict[str, float] = {}
+    for c, v in (image_coverage or {}).items():
+        fv = float(v)
+        if not 0.0 <= fv <= 1.0:
+            raise ValueError(f"image_coverage[{c!r}] = {v!r} is outside the limit [0, 1]")
+        img[c] = fv
     errors = tracking_errors(p, yaw, ref_position, ref_yaw)
     pw = thruster_power(th).sum(axis=1)
     e_thr = float(energy_trace(tt, pw, 0.0)[-1])
@@ -354,6 +367,7 @@ def rov_metrics(
         intended_cages=tuple(intended_cages),
         cages_inspected=tuple(cages_inspected),
         coverage=tuple(cov.items()),
+        image_coverage=tuple(img.items()),
         tracking=tracking_stats(errors),
         distance_m=path_length(p),
         time_s=float(tt[-1] - tt[0]),
@@ -381,11 +395,14 @@ class MissionMetrics:
     coverage : tuple of (cage id, fraction) pairs
         Mission-level net coverage, all ROVs' cameras together (e.g. from
         :meth:`aquachat.mission.coverage.NetCoverage.merge`); empty when not computed.
+    image_coverage : tuple of (cage id, fraction) pairs
+        The same with usable images only (:data:`aquachat.mission.coverage.IMAGING_CAMERA`).
     """
 
     rovs: tuple[RovMetrics, ...]
     coverage_threshold: float | None = None
     coverage: tuple[tuple[str, float], ...] = ()
+    image_coverage: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
         ids = [r.rov_id for r in self.rovs]
@@ -472,5 +489,6 @@ class MissionMetrics:
             "n_collisions": self.n_collisions,
             "coverage_threshold": self.coverage_threshold,
             "coverage": {c: _f(v) for c, v in self.coverage},
+            "image_coverage": {c: _f(v) for c, v in self.image_coverage},
             "rovs": {r.rov_id: r.to_dict() for r in self.rovs},
         }

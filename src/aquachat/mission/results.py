@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 from aquachat.guidance.geometry import obstacles_from_scenario
 from aquachat.mission.battery import BatteryComparison, compare_battery
-from aquachat.mission.coverage import NetCoverage
+from aquachat.mission.coverage import IMAGING_CAMERA, NetCoverage
 from aquachat.mission.metrics import MissionMetrics, rov_metrics
 from aquachat.mission.replan import MissionState
 from aquachat.mission.separation import SeparationReport
@@ -332,12 +332,16 @@ def result_metrics(result: MissionResult) -> MissionMetrics:
     obstacles = obstacles_from_scenario(sc)
     per_rov = []
     covs = []
+    imgs = []
     for rov_id, o in result.rovs.items():
         sim = o.trace.sim
         cov = NetCoverage.from_scenario(sc)
+        img = NetCoverage.from_scenario(sc, IMAGING_CAMERA)
         if sim.t.size:
             cov.update(sim.position, sim.yaw)
+            img.update(sim.position, sim.yaw)
         covs.append(cov)
+        imgs.append(img)
         intended_station = next(
             (a.target for a in reversed(o.executed) if isinstance(a, MoveTo) and a.is_docking),
             None,
@@ -351,10 +355,13 @@ def result_metrics(result: MissionResult) -> MissionMetrics:
             docked_at=o.final_station if o.docked else None,
             intended_station=intended_station,
             soc_pct=o.trace.battery_pct,
+            image_coverage={c: img.fraction_of(c) for c in o.cages_inspected},
         ))
     merged = covs[0].merge(covs[1:]) if covs else None
     coverage = tuple(merged.fraction.items()) if merged is not None else ()
-    return MissionMetrics(tuple(per_rov), coverage=coverage)
+    merged_img = imgs[0].merge(imgs[1:]) if imgs else None
+    image_coverage = tuple(merged_img.fraction.items()) if merged_img is not None else ()
+    return MissionMetrics(tuple(per_rov), coverage=coverage, image_coverage=image_coverage)
 
 
 def battery_comparisons(result: MissionResult) -> dict[str, BatteryComparison]:
