@@ -166,3 +166,26 @@ def test_a_violation_is_not_a_success() -> None:
     (ep,) = doc["separation_violations"]
     assert ep["pair"] == ["ROV1", "ROV2"] and ep["start_s"] == 0.0 and ep["end_s"] > 0.0
     assert res.events_of("separation_violation")
+
+
+def test_same_seed_same_run_with_slots_and_waits() -> None:
+    from aquachat.mission.config import MissionConfig
+    from aquachat.mission.executor import run_mission
+    from aquachat.mission.faults import parse_fault
+    from aquachat.planning.exact import plan_exact
+    from aquachat.world.registry import builtin_scenario
+
+    world = builtin_scenario("paper-final")
+    plan = plan_exact(world).plan
+    faults = [parse_fault("ROV1:T2@70s"), parse_fault("ROV1:T4@100s")]  # was 0.042 m at 310.9 s
+
+    def fly():
+        return run_mission(world, plan, faults=faults, rng=np.random.default_rng(11),
+                           config=MissionConfig.quick())
+
+    a, b = fly(), fly()
+    assert a.separation is not None and a.separation.ok and a.success, a.failure
+    assert a.events_of("slot")  # the ROVs shared a station
+    assert [e.to_dict() for e in a.events] == [e.to_dict() for e in b.events]
+    for rov in a.rovs:
+        assert np.array_equal(a.rovs[rov].trace.sim.position, b.rovs[rov].trace.sim.position)
