@@ -233,7 +233,8 @@ class MissionResult:
     paths : tuple of PathRecord
         Every RRT* path flown, in order.
     success : bool
-        Every cage of the intent inspected, every ROV docked, no net touched, no failure.
+        Every cage of the intent inspected, every ROV docked, no net touched, no two ROVs
+        closer than ``MissionConfig.min_separation_m``, no failure.
     failure : str or None
         Why not, when ``success`` is False.
     sim_time_s, wall_time_s : float
