@@ -50,7 +50,7 @@ from aquachat.guidance.trajectory import HoldTrajectory
 from aquachat.mission.config import MissionConfig
 from aquachat.mission.metrics import DEFAULT_BODY_RADIUS_M
 from aquachat.mission.results import MissionError
-from aquachat.mission.sequencing import DONE, HOLD, IDLE, INSPECT, MOVE, RovState
+from aquachat.mission.sequencing import DONE, HOLD, IDLE, INSPECT, MOVE, WAIT, RovState
 from aquachat.planning.docking import station_capacity, station_order_key
 from aquachat.planning.plan import MoveTo
 from aquachat.vehicle.frames import ned_to_scenario_position, ned_to_scenario_yaw
@@ -313,7 +313,7 @@ class Failsafe:
                 continue
             pos = self.position_of(r.i)
             a = r.current_action
-            if r.mode == MOVE and isinstance(a, MoveTo) and a.is_docking:
+            if r.mode in (MOVE, WAIT) and isinstance(a, MoveTo) and a.is_docking:
                 sid, d = a.target, math.dist(pos, a.point)
             else:
                 sid, d = self.nearest_station(pos)
@@ -405,8 +405,10 @@ class Failsafe:
 
     # ------------------------------------------------------------------ bringing ROVs home
     def _heading_home(self, r: RovState) -> bool:
+        """``r`` flies (or waits to fly, :data:`~aquachat.mission.sequencing.WAIT`) to the
+        station its plan ends at."""
         a = r.current_action
-        return (r.mode == MOVE and isinstance(a, MoveTo) and a.is_docking
+        return (r.mode in (MOVE, WAIT) and isinstance(a, MoveTo) and a.is_docking
                 and r.cursor + 1 >= len(r.actions) and r.pending is None)
 
     def _bring_home(self, r: RovState, t: float) -> None:
@@ -493,11 +495,11 @@ class Failsafe:
             try:
                 self.next_action(r, t)
             except MissionError as err:
-                if r.executed and r.mode != MOVE:
+                if r.executed and r.mode not in (MOVE, WAIT):
                     r.executed.pop()
                 last_error = str(err)
                 continue
-            if r.mode == MOVE:
+            if r.mode in (MOVE, WAIT):  # on its way, or waiting for the way to clear
                 return
             last_error = "RRT* found no path"
         self.homing.pop(r.i, None)
