@@ -9,7 +9,13 @@ Run ``python benchmarks/bench_detection.py [--runs 200] [--seed 0] [--long-runs 
    fouled props (degraded only, telemetry follows the command: only the motion path sees it).
 2. ``--long-runs`` fault-free 300 s runs for the false-alarm rate, with the nominal plant and
    with a mismatched one (hydrodynamics x 1.3, +1 N buoyancy, z_g 0.03 m).
-3. Cost per ``FaultDetector.update`` (µs; telemetry only, and with the motion estimator) and per
+3. ``--robust-runs`` (default 100) seeded 40 s runs per case with the plant's thruster lag and
+   thrust coefficient each drawn from +-30 % (:func:`aquachat.bench.detection.evaluate_robust`;
+   onset U(20, 30) s, the time before it the detector's learning time): failed, degraded 0.6
+   and 0.8 (a fouled or damaged prop: the telemetry follows the command), each with rpm +
+   current telemetry and with none (the stock Basic ESC: motion alone), and a weak motor 0.6
+   (telemetry follows the thrust) with telemetry. ``--robust-only`` runs just this part.
+4. Cost per ``FaultDetector.update`` (µs; telemetry only, and with the motion estimator) and per
    ``TelemetryModel.measure``, with the ratio to one ``Physics.step`` of one vehicle measured in
    the same run (the baseline).
 """
@@ -22,12 +28,54 @@ import time
 import numpy as np
 
 from aquachat.bench.control import mismatched_plant
-from aquachat.bench.detection import DetectionStats, evaluate_detection
+from aquachat.bench.detection import DetectionStats, evaluate_detection, evaluate_robust
 from aquachat.mission.detection import DetectorParams, FaultDetector
 from aquachat.mission.telemetry import TelemetryModel
 from aquachat.vehicle.physics import Physics
 
-__all__ = ["main", "per_call_us", "print_stats"]
+__all__ = ["ROBUST_CASES", "main", "per_call_us", "print_stats", "robust_table"]
+
+ROBUST_CASES: tuple[tuple[str, float | None, str, tuple[str, ...]], ...] = (
+    ("failed", 0.0, "command", ("rpm+current", "none")),
+    ("degraded 0.6 (prop)", 0.6, "command", ("rpm+current", "none")),
+    ("degraded 0.8 (prop)", 0.8, "command", ("rpm+current", "none")),
+    ("weak motor 0.6", 0.6, "thrust", ("rpm+current",)),
+)
+"""(name, health, what the telemetry of a degraded thruster follows, ESC telemetry modes) of the
+robust table; the false alarms are counted over every run's fault-free time before its onset and
+on the healthy thrusters after it."""
+
+
+def robust_table(runs: int, seed: int) -> list[str]:
+    """Markdown rows of the robust detector table (see the module docstring): per case and ESC
+    telemetry, false alarms per hour (and their count over the fault-free hours), missed
+    detections, detection delay mean / p95 / max."""
+    rows = [
+        "| case | ESC telemetry | runs | false alarms / h (count, fault-free h) | missed | "
+        "delay mean / p95 / max (s) | wall (s) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, health, reads, escs in ROBUST_CASES:
+        for esc in escs:
+            t0 = time.perf_counter()
+            st = evaluate_robust(
+                health, runs, np.random.default_rng(seed), esc=esc, degraded_reads=reads  # type: ignore[arg-type]
+            )
+            wall = time.perf_counter() - t0
+            ds = st.delay_summary()
+            delay = (
+                "—"
+                if health is None
+                else f"{ds['mean']:.2f} / {ds['p95']:.2f} / {ds['max']:.2f}"
+            )
+            missed = "—" if health is None else f"{st.missed()} of {st.n_faulty}"
+            rows.append(
+                f"| {name} | {esc} | {st.n_runs} | {st.false_alarms_per_hour:.2f} "
+                f"({st.n_false_alarms}, {st.fault_free_hours:.2f} h) | {missed} | {delay} | "
+                f"{wall:.0f} |"
+            )
+            print(rows[-1], flush=True)
+    return rows
 
 
 def print_stats(title: str, stats: DetectionStats, seconds: float) -> None:
@@ -55,7 +103,16 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--long-runs", type=int, default=12)
     ap.add_argument("--calls", type=int, default=20000)
+    ap.add_argument("--robust-runs", type=int, default=100)
+    ap.add_argument("--robust-only", action="store_true")
     args = ap.parse_args(argv)
+
+    if args.robust_runs > 0:
+        print(f"\n## robust detector, +-30 % lag and thrust coefficient, {args.robust_runs} runs "
+              "x 40 s per case, onset U(20, 30) s", flush=True)
+        robust_table(args.robust_runs, args.seed)
+    if args.robust_only:
+        return
 
     conditions = [
         ("current + rpm telemetry", {}),

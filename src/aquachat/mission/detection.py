@@ -195,7 +195,7 @@ class DetectorParams:
     use_motion: bool = True
     accel_noise: float = 0.05
     angular_accel_noise: float = 0.1
-    effectiveness_drift: float = 0.05
+    effectiveness_drift: float = 0.03
     disturbance_drift_n: float = 0.7
     heave_drift_n: float = 0.05
     motion_deficit_threshold: float = 0.4
@@ -209,7 +209,7 @@ class DetectorParams:
     baseline_learn_s: float = 10.0
     baseline_max_std: float = 0.2
     withdraw_s: float = 3.0
-    motion_cusum_h: float = 0.3
+    motion_cusum_h: float = 0.2
 
     def __post_init__(self) -> None:
         for name in (
@@ -459,10 +459,11 @@ def _motion_kernel(
     kind, source, health, timer, cs, cs_max, base, bn, wtimer, lo, hi, dp, new, wd
 ):
     # pragma: no cover - compiled
-    """Kalman update of theta = [d_i - 1 (6), b_X, b_Y, b_Z] from one measured acceleration,
+    """Kalman update of theta = [d_i - 1 (6), b_N, b_E, b_Z] from one measured acceleration,
     then the hypotheses and declarations; returns the number of new declarations.
 
-    Model: ``acc = 1/2 (f_k + f_k+1) + M^-1 (K diag(e_bar) (d - 1) + b) + v`` with
+    Model: ``acc = 1/2 (f_k + f_k+1) + M^-1 (K diag(e_bar) (d - 1) + R^T b) + v`` (``b`` the
+    unknown force, north and east in the NED frame, heave in the body frame) with
     ``f = nu_dot(eta, nu, K e)`` from the one dynamics function, ``e_bar`` the mean expected
     thrust over the step, ``v`` white noise of variance ``r``; random-walk parameters
     (variance ``q`` per step, not grown past ``pcap``).
@@ -498,11 +499,16 @@ def _motion_kernel(
                 pmat[i, i] += q[i]
         for i in range(6):
             ebar[i] = 0.5 * (e[i] + e_prev[i])
+        cy = math.cos(eta[5])
+        sy = math.sin(eta[5])
         for j in range(6):
             for i in range(6):
                 h[i] = minv_k[j, i] * ebar[i]
-            for m in range(3):
-                h[6 + m] = pv[j * 6 + m]  # M^-1[j, m]: body force bias X, Y, Z
+            # the unknown force is constant in the NED frame (a current does not turn with the
+            # vehicle): body force = Rz(psi)^T [X_n, Y_n] and Z; M^-1[j, m] = pv[j * 6 + m]
+            h[6] = pv[j * 6] * cy - pv[j * 6 + 1] * sy
+            h[7] = pv[j * 6] * sy + pv[j * 6 + 1] * cy
+            h[8] = pv[j * 6 + 2]
             innov = acc[j] - 0.5 * (f_prev[j] + f_now[j])
             for i in range(n):
                 innov -= h[i] * theta[i]
