@@ -1,0 +1,190 @@
+"""A detector that survives model error (issue 11 item 6): lag and thrust-coefficient error,
+hypotheses that confirm or are withdrawn, detection from motion alone (no ESC telemetry)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from aquachat.bench.detection import FaultCase, _random_helix, run_detection_case
+from aquachat.mission.detection import DetectorParams, FaultDetector
+from aquachat.mission.telemetry import TelemetryModel
+from aquachat.vehicle.sim import CurrentModel
+from aquachat.vehicle.thrusters import ThrusterParams
+
+DT = 0.02
+CURRENT = CurrentModel(force=(3.0, 1.0, 0.0), gust_std=1.0)
+PROP = TelemetryModel(degraded_reads="command")  # fouled / damaged prop: rpm follows the command
+
+
+def _stepping_commands(k: int) -> np.ndarray:
+    """Open-loop commands that jump every 0.6 s between 1x and 2.5x and change sign slowly: a
+    lag error shows as large transient residuals."""
+    t = k * DT
+    base = np.array([8.0, -6.0, 12.0, 5.0, -9.0, 15.0])
+    return base * (1.0 + 1.5 * (int(t / 0.6) % 2)) * np.sign(np.sin(0.7 * t + np.arange(6)))
+
+
+@pytest.mark.parametrize("tau_true", [0.1, 0.3])
+def test_lag_error_gives_no_false_alarm_on_stepping_commands(tau_true: float) -> None:
+    """The detector assumes 0.2 s; the plant's lag is 0.1 or 0.3 s (the old detector declared
+    six healthy thrusters degraded in 60 s at 0.3 s)."""
+    rng = np.random.default_rng(0)
+    model = TelemetryModel.with_random_bias(rng)
+    det = FaultDetector(DetectorParams(), DT)
+    a = math.exp(-DT / tau_true)
+    actual = np.zeros(6)
+    for k in range(3000):
+        cmd = _stepping_commands(k)
+        actual = cmd + (actual - cmd) * a
+        assert det.update((k + 1) * DT, cmd, model.measure(actual, cmd, np.ones(6), rng)) == []
+    assert np.all(det.health == 1.0)
+
+
+def _healthy_run(plant: ThrusterParams, esc: str, seed: int = 3, duration_s: float = 90.0):
+    rng = np.random.default_rng(seed)
+    return run_detection_case(
+        None, rng, duration_s=duration_s, current=CURRENT, trajectory=_random_helix(rng),
+        plant_thrusters=plant, esc=esc,
+    )
+
+
+@pytest.mark.parametrize("esc", ["rpm+current", "none"])
+@pytest.mark.parametrize(
+    "plant",
+    [
+        ThrusterParams(time_constants_s=(0.1,) * 6),
+        ThrusterParams(time_constants_s=(0.3,) * 6),
+        ThrusterParams(thrust_coefficient=(1.3,) * 6),
+    ],
+    ids=["lag 0.1 s", "lag 0.3 s", "coefficient x1.3"],
+)
+def test_healthy_vehicle_with_model_error_no_false_alarm(plant: ThrusterParams, esc: str) -> None:
+    """90 s of the helix in a 3.2 N current with gusts, seeded: nothing declared."""
+    out = _healthy_run(plant, esc)
+    assert out.detections == ()
+    assert np.all(out.final_health == 1.0)
+
+
+def test_baseline_learns_thrust_coefficient_error() -> None:
+    """The motion path's baseline of each thruster approaches the plant's thrust coefficient."""
+    rng = np.random.default_rng(5)
+    plant = ThrusterParams().perturbed(rng, 0.3)
+    seen: list[FaultDetector] = []
+    out = run_detection_case(
+        None, rng, duration_s=40.0, current=CURRENT, trajectory=_random_helix(rng),
+        plant_thrusters=plant, esc="none", on_step=lambda t, det, phys: seen[:1] or
+        seen.append(det),
+    )
+    assert out.detections == ()
+    det = seen[0]
+    assert np.all(det.baseline_learnt)
+    err = np.abs(det.effectiveness_baseline - plant.thrust_coefficients)
+    assert np.median(err) < 0.1, (det.effectiveness_baseline, plant.thrust_coefficients)
+
+
+def _faulty_run(fault: FaultCase, esc: str, seed: int):
+    rng = np.random.default_rng(seed)
+    plant = ThrusterParams().perturbed(rng, 0.3)
+    return run_detection_case(
+        fault, rng, duration_s=40.0, telemetry=PROP, current=CURRENT,
+        trajectory=_random_helix(rng), plant_thrusters=plant, esc=esc,
+    )
+
+
+@pytest.mark.parametrize("esc", ["rpm+current", "none"])
+def test_failed_thruster_found_with_and_without_esc_telemetry(esc: str) -> None:
+    out = _faulty_run(FaultCase(3, 22.0, 0.0), esc, seed=7)
+    d = out.true_detection
+    assert d is not None and d.thruster == 3 and d.kind == "failed"
+    assert out.delay_s is not None and out.delay_s < (1.0 if esc != "none" else 5.0)
+    assert d.source == ("telemetry" if esc != "none" else "motion")
+    assert out.false_alarms == ()
+
+
+@pytest.mark.parametrize("esc", ["rpm+current", "none"])
+def test_degraded_prop_found_from_motion_with_and_without_esc_telemetry(esc: str) -> None:
+    """A 0.6 prop spinning at the commanded rpm (telemetry-blind) on a plant with +-30 % lag
+    and thrust coefficient: the motion path finds it, names the thruster, estimates its
+    health relative to the learnt baseline."""
+    out = _faulty_run(FaultCase(1, 22.0, 0.6), esc, seed=11)
+    d = out.true_detection
+    assert d is not None and d.thruster == 1 and d.kind == "degraded" and d.source == "motion"
+    assert out.delay_s is not None and out.delay_s < 10.0  # bench_detection.py: delays
+    assert abs(d.health_estimate - 0.6) < 0.2
+    assert out.false_alarms == ()
+
+
+def _open_loop_telemetry(
+    health_at, steps: int, det: FaultDetector, seed: int = 0, on_step=None
+) -> list:
+    """Constant command, the plant's lag exact; ``health_at(k)`` the true health per step."""
+    rng = np.random.default_rng(seed)
+    model = TelemetryModel()
+    cmd = np.array([8.0, -6.0, 10.0, 6.0, 5.0, -7.0])
+    a = math.exp(-DT / 0.2)
+    actual = np.zeros(6)
+    found = []
+    for k in range(steps):
+        h = health_at(k)
+        actual = h * cmd + (actual - h * cmd) * a
+        found += det.update((k + 1) * DT, cmd, model.measure(actual, cmd, h, rng))
+        if on_step is not None:
+            on_step(k)
+    return found
+
+
+def test_hypothesis_that_does_not_confirm_is_withdrawn() -> None:
+    """Thruster 2 reads 30 % of its thrust for 0.16 s (cavitation, a weed strand): the deficit
+    opens a hypothesis that ends before the confirmation time; it is withdrawn and nothing is
+    declared."""
+    det = FaultDetector(DetectorParams(), DT)
+    rng = np.random.default_rng(0)
+    model = TelemetryModel()
+    cmd = np.array([8.0, -6.0, 10.0, 6.0, 5.0, -7.0])
+    a = math.exp(-DT / 0.2)
+    actual = np.zeros(6)
+    found = []
+    for k in range(300):
+        actual = cmd + (actual - cmd) * a
+        reading = actual.copy()
+        if 100 <= k < 108:
+            reading[1] *= 0.3
+        found += det.update((k + 1) * DT, cmd, model.measure(reading, cmd, np.ones(6), rng))
+    assert found == []
+    assert np.all(det.health == 1.0)
+    assert [(w.thruster, w.what) for w in det.withdrawals] == [(2, "hypothesis")]
+
+
+def test_degraded_declaration_is_withdrawn_when_the_deficit_goes() -> None:
+    """Thruster 4 at half thrust for 2 s is declared degraded; when it delivers full thrust
+    again for ``withdraw_s`` the declaration is withdrawn and its health returns to 1."""
+    params = DetectorParams()
+    det = FaultDetector(params, DT)
+
+    def health(k: int) -> np.ndarray:
+        h = np.ones(6)
+        if 100 <= k < 200:
+            h[3] = 0.5
+        return h
+
+    steps = 200 + int(params.withdraw_s / DT) + 40
+    seen: list[float] = []
+    found = _open_loop_telemetry(health, steps, det, on_step=lambda k: seen.append(det.health[3]))
+    assert [(d.thruster, d.kind) for d in found] == [(4, "degraded")]
+    assert seen[199] == pytest.approx(0.5, abs=0.1)
+    assert det.health[3] == 1.0
+    assert [(w.thruster, w.what) for w in det.withdrawals][-1] == (4, "declaration")
+
+
+def test_no_telemetry_update_needs_motion_and_refuses_bad_shapes() -> None:
+    det = FaultDetector(DetectorParams(), DT)
+    assert det.update(0.02, np.zeros(6), None) == []  # nothing to judge, nothing declared
+    with pytest.raises(ValueError, match="shape"):
+        det.update(0.04, np.zeros(5), None)
+    with pytest.raises(ValueError, match="lag_tolerance"):
+        DetectorParams(lag_tolerance=1.0)
+    with pytest.raises(ValueError, match="esc"):
+        run_detection_case(None, np.random.default_rng(0), duration_s=1.0, esc="rpm")
