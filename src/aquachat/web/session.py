@@ -249,11 +249,12 @@ class ConsoleSession:
     def _busy(self) -> str | None:
         if self.plan_job is not None and self.plan_job.state in ("running", "review"):
             return "a plan request is still running (stop it, or wait)"
-        if self.sim_job is not None and self.sim_job.state == "running":
+        if self.sim_job is not None and self.sim_job.state in ("running", "saving"):
             return "a simulation is running"
         return None
 
     def _drop_plan_state(self) -> None:
+        """Forget the proposal, the approval and the run (a running HAP loop is cancelled)."""
         if self.plan_job is not None:
             self.plan_job.cancelled.set()
         self.proposal = None
@@ -261,7 +262,9 @@ class ConsoleSession:
         self.approved = None
         self._hap_review = None
         self._operator = None
+        self.sim_job = None
         self.run = None
+        self.run_dir = None
 
     def snapshot(self) -> dict[str, Any]:
         """Everything the page shows, JSON-ready."""
@@ -304,8 +307,7 @@ class ConsoleSession:
             if busy:
                 raise ConsoleConflict(f"cannot change the world now: {busy}")
             self._drop_plan_state()
-            self.plan_job = self.sim_job = None
-            self.run_dir = None
+            self.plan_job = None
             self.scenario = world
             self.scenario_source = source
             self.history.append({"n": len(self.history) + 1, "kind": "world",
@@ -319,8 +321,6 @@ class ConsoleSession:
         if request.approach != "exact" and llm is None:
             raise ConsoleInputError(f"llm: the {request.approach} approach needs a model; pick "
                                     "one (a recorded transcript replays offline)")
-        if request.approach == "exact" and (llm is not None or request.fallback_exact):
-            llm = None
         with self.lock:
             busy = self._busy()
             if busy:
@@ -351,7 +351,7 @@ class ConsoleSession:
             if not isinstance(err, api.AquachatError | LLMError):
                 log.exception("planning failed")
             with self.lock:
-                if job is self.plan_job:
+                if job is self.plan_job and not job.cancelled.is_set():
                     job.finish("failed", _error_text(err))
                     self._hap_review = None
                     self.history.append({"n": len(self.history) + 1, "kind": "error",
