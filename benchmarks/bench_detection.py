@@ -48,12 +48,14 @@ on the healthy thrusters after it."""
 
 def robust_table(runs: int, seed: int) -> list[str]:
     """Markdown rows of the robust detector table (see the module docstring): per case and ESC
-    telemetry, false alarms per hour (and their count over the fault-free hours), missed
-    detections, detection delay mean / p95 / max."""
+    telemetry, false alarms per hour of healthy operation (before each run's onset; count and
+    hours), runs in which another thruster was also declared after the onset (misattribution
+    while the estimate re-converges), missed detections, detection delay mean / p95 / max."""
     rows = [
-        "| case | ESC telemetry | runs | false alarms / h (count, fault-free h) | missed | "
+        "| case | ESC telemetry | runs | false alarms, healthy vehicle: per h (count, h) | "
+        "other thruster blamed after the onset (runs) | missed | "
         "delay mean / p95 / max (s) | wall (s) |",
-        "|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for name, health, reads, escs in ROBUST_CASES:
         for esc in escs:
@@ -69,10 +71,21 @@ def robust_table(runs: int, seed: int) -> list[str]:
                 else f"{ds['mean']:.2f} / {ds['p95']:.2f} / {ds['max']:.2f}"
             )
             missed = "—" if health is None else f"{st.missed()} of {st.n_faulty}"
+            before = sum(
+                1
+                for o in st.outcomes
+                for d in o.false_alarms
+                if o.fault is None or d.t < o.fault.at_s
+            )
+            after_runs = sum(
+                1
+                for o in st.outcomes
+                if o.fault is not None and any(d.t >= o.fault.at_s for d in o.false_alarms)
+            )
+            hours = st.fault_free_hours
             rows.append(
-                f"| {name} | {esc} | {st.n_runs} | {st.false_alarms_per_hour:.2f} "
-                f"({st.n_false_alarms}, {st.fault_free_hours:.2f} h) | {missed} | {delay} | "
-                f"{wall:.0f} |"
+                f"| {name} | {esc} | {st.n_runs} | {before / hours:.2f} ({before}, "
+                f"{hours:.2f} h) | {after_runs} | {missed} | {delay} | {wall:.0f} |"
             )
             print(rows[-1], flush=True)
     return rows

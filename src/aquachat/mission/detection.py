@@ -1,48 +1,70 @@
-"""Thruster fault detection and health estimation from ESC telemetry (issue 4, item 4).
+"""Thruster fault detection and health estimation: ESC telemetry, motion, or both (issues 4, 11).
 
 The detector never reads the injected truth (:class:`~aquachat.vehicle.thrusters.ThrusterFault`
-or :attr:`Physics.health`). It sees what a BlueROV2 can measure: the allocator's thrust command
-and, per thruster, the ESC telemetry (motor current and electrical rpm) that the plant side
-generates from the *actual* thrust with a :class:`TelemetryModel`.
+or :attr:`Physics.health`) nor the plant's true thruster lag or thrust-per-rpm^2 (which differ
+from its model: :meth:`ThrusterParams.perturbed`). It sees the allocator's thrust command and,
+when the vehicle has them, the ESC telemetry (motor current and electrical rpm, generated from
+the *actual* rotor state by a :class:`TelemetryModel`; what a vehicle reports is the scenario's
+:data:`aquachat.vehicle.sensors.ESC_TELEMETRY`: the stock Basic ESC reports nothing, then
+``update`` gets ``telemetry=None``) and the motion measurements (body velocity and mean
+acceleration over the step).
 
 The sensor models (:class:`~aquachat.mission.telemetry.TelemetryModel`,
 :class:`~aquachat.mission.telemetry.MotionSensorModel`) are in :mod:`aquachat.mission.telemetry`
-(re-exported here); the evaluation harness (:func:`aquachat.bench.detection.evaluate_detection`)
-in :mod:`aquachat.bench.detection`.
+(re-exported here); the evaluation harness (:func:`aquachat.bench.detection.evaluate_detection`,
+:func:`aquachat.bench.detection.evaluate_robust`) in :mod:`aquachat.bench.detection`.
 
-Detector (:class:`FaultDetector`)
----------------------------------
-Per thruster and step (one compiled kernel, O(1) state, no history):
+Telemetry path (per thruster and step, one compiled kernel, O(1) state)
+-----------------------------------------------------------------------
+1. Expected thrust: the first-order lag of the command clipped to the believed bounds, run at
+   the model's ``tau`` and at both ends of the lag band ``tau (1 -+ lag_tolerance)`` (0.1-0.3 s
+   for the T200's 0.2 s). The measured thrust is judged against the *smallest* of the three
+   (same sign, at least ``min_command_n``): a lag error alone never looks like a deficit (the
+   old single-lag residual declared healthy thrusters degraded while the command stepped).
+2. Measured thrust ``F_hat``: inverse-variance fusion of the thrust implied by the current
+   (bias-corrected; the bias is learnt while the thruster idles) and by the rpm.
+3. Effectiveness sample ``r = F_hat / e_low`` (only when its predicted noise is at most
+   ``max_ratio_noise``), filtered with time constant ``window_s`` into ``rho``.
+4. Hypothesis: ``1 - rho > deficit_threshold``; it must persist ``confirm_s`` of judged time to
+   be declared (health = the mean of ``r`` since it began: ``failed`` below ``fail_below``,
+   else ``degraded``); one that ends earlier is withdrawn (:attr:`FaultDetector.withdrawals`).
+   A declared degraded thruster whose deficit stays below half the threshold for
+   ``withdraw_s`` is withdrawn (health 1); one whose ``rho`` stays below ``fail_below`` is
+   re-declared ``failed``. A ``failed`` declaration (0 A, 0 rpm for ``confirm_s``) stands
+   until :meth:`FaultDetector.reset`: the allocator stops using the thruster, so nothing can
+   confirm it back.
 
-1. Expected thrust ``e`` = the known first-order lag (time constant ``tau``) of the command
-   clipped to the bounds the detector currently believes (exact discretisation
-   ``e <- c + (e - c) exp(-dt / tau)``).
-2. Measured thrust ``F_hat``: the inverse-variance weighted fusion of the thrust implied by the
-   current (bias-corrected; the bias is learnt while the expected thrust is ~0) and by the rpm,
-   with variances linearised at ``|e|``.
-3. Effectiveness sample ``r = F_hat / e``, used only when ``|e| >= min_command_n`` and its
-   predicted noise is at most ``max_ratio_noise``; an exponential filter with time constant
-   ``window_s`` gives ``rho``.
-4. ``1 - rho > deficit_threshold`` for ``confirm_s`` of judged time declares a fault, with the
-   health estimate ``h`` = the mean of ``r`` since the deficit began: ``failed`` when
-   ``h < fail_below`` (health 0, latched until :meth:`FaultDetector.reset`), otherwise
-   ``degraded`` with health ``h`` (refined by the running mean; a degraded thruster whose ``rho``
-   later stays below ``fail_below`` for ``confirm_s`` is re-declared ``failed``).
+The thrust-per-rpm^2 error does not show in the telemetry (rpm and current follow the rotor);
+it shows only in the motion, where the next path learns it.
 
-Motion-based estimator (optional: when ``update`` gets ``nu`` and ``nu_dot_meas``)
---------------------------------------------------------------------------------
-A 9-state Kalman filter on ``theta = [d_1 - 1, ..., d_6 - 1, b_X, b_Y, b_Z]`` (random walks) with
-the measurement model ``nu_dot_meas = 1/2 (f_k + f_k+1) + M^-1 (K diag(e_bar) (d - 1) + b) + v``,
-``f = nu_dot(eta, nu, K e)`` from the one dynamics function
-(:func:`aquachat.vehicle.kernels.dyn_row`, the kernel behind :func:`dynamics`), ``e_bar`` the
-mean expected thrust over the step, ``b`` an unknown body force (current, buoyancy error) and
-``v`` the acceleration noise. A thruster whose deficit ``1 - d`` exceeds
-``motion_deficit_threshold`` and ``motion_z`` standard deviations for ``motion_confirm_s`` is
-declared ``degraded`` with health ``max(d, fail_below)`` (never ``failed``: a failed thruster
-reads 0 A / 0 rpm and is the telemetry path's call), one at a time, then ``motion_holdoff_s``
-without another. It needs a good vehicle
-model: the threshold (0.4) is set so that 30 % hydrodynamic mismatch gives no false alarm, so it
-finds fouled props with effectiveness below ~0.55 (in a few seconds); milder ones go unnoticed.
+Motion path (when ``update`` gets ``nu`` and ``nu_dot_meas``)
+-------------------------------------------------------------
+A 9-state Kalman filter on ``theta = [d_1 - 1, ..., d_6 - 1, b_N, b_E, b_Z]`` (random walks)
+with the measurement model ``nu_dot_meas = 1/2 (f_k + f_k+1) + M^-1 (K diag(e_bar) (d - 1) +
+R^T b) + v``, ``f = nu_dot(eta, nu, K e)`` from the one dynamics function
+(:func:`aquachat.vehicle.kernels.dyn_row`), ``e_bar`` the mean expected thrust over the step,
+``b`` an unknown force (current, buoyancy error; north/east in the NED frame, so a steady
+current does not drift as the vehicle turns) and ``v`` the acceleration noise. Each thruster's
+column of the allocation matrix ``K`` is what identifies it.
+
+* Baseline: while a thruster is judged healthy its effectiveness ``d_i`` (the plant's thrust
+  coefficient against the nominal map, +-30 % in the robust benchmark) is averaged into a
+  baseline (time constant ``baseline_window_s``); after ``baseline_learn_s`` of samples whose
+  standard deviation is below ``baseline_max_std`` it is trusted.
+* Deficit ``rel = 1 - d_i / baseline_i`` (allowance ``motion_relative_threshold``), or against
+  the nominal 1 before the baseline is learnt (allowance ``motion_deficit_threshold``: 0.4, more
+  than any coefficient error). Its CUSUM above the allowance (deficit x s) opens a hypothesis;
+  it is confirmed at ``motion_cusum_h`` after at least ``motion_confirm_s`` (one thruster at a
+  time: the largest z-score; none for ``motion_holdoff_s`` after any declaration, and every
+  baseline is learnt afresh since the load moves to the others) and withdrawn when the CUSUM
+  returns to 0. Declared ``failed`` below ``fail_below``, else ``degraded`` with the relative
+  health; a degraded one is refined, and withdrawn when its deficit stays below half the
+  allowance for ``withdraw_s``.
+
+Limits (measured by ``benchmarks/bench_detection.py``, docs/BENCHMARKS.md): on the benchmark
+helix the thrusters carry 1-5 N, so a motion-only deficit of 0.4 N-2 N competes with 1 N
+current gusts; a degraded 0.6 prop is found in about 3-5 s, a 0.8 prop often not at all, and a
+vertical-thruster failure is sometimes first blamed on a horizontal one (withdrawn later).
 
 The health vector (:attr:`FaultDetector.health`) is what the allocator uses
 (``allocator.with_bounds(*thrusters.bounds(detector.health))``).
@@ -201,7 +223,7 @@ class DetectorParams:
     motion_deficit_threshold: float = 0.4
     motion_z: float = 1.0
     motion_confirm_s: float = 1.0
-    motion_holdoff_s: float = 5.0
+    motion_holdoff_s: float = 2.0
     lag_tolerance: float = 0.5
     effectiveness_prior_std: float = 0.01
     motion_relative_threshold: float = 0.2
@@ -474,7 +496,7 @@ def _motion_kernel(
     once ``bn >= n_learn`` determined samples went into it (allowance ``thr_rel``), else 1
     (allowance ``thr_abs``). The CUSUM ``cs = max(0, cs + (rel - allowance) dt)`` opens a
     hypothesis when it leaves 0; it is confirmed when ``cs >= cusum_h`` after at least
-    ``confirm_s`` with ``rel > z sd / ref`` (one at a time: the largest ``cs``; none for
+    ``confirm_s`` with ``rel > z sd / ref`` (one at a time: the largest z-score; none for
     ``holdoff_s`` after a declaration, while the estimate re-converges) and withdrawn when
     ``cs`` returns to 0 (``wd = 2`` when it had reached half of ``cusum_h``). A declared
     degraded thruster whose deficit stays below half the allowance for ``withdraw_s`` is
@@ -584,9 +606,9 @@ def _motion_kernel(
             cs[i] >= dp[13]
             and timer[i] >= confirm - 1e-12
             and rel > z * sd_rel
-            and cs[i] > best_z
+            and rel / sd_rel > best_z
         ):
-            best_z = cs[i]
+            best_z = rel / sd_rel
             best = i
     if mst[1] > 0.0:
         mst[1] -= dt
@@ -612,6 +634,7 @@ def _motion_kernel(
         timer[j] = 0.0
         cs[j] = 0.0
         cs_max[j] = 0.0
+        bn[j] = 0.0  # the load moves to the others: their baselines are learnt afresh
     return 1
 
 
@@ -809,8 +832,10 @@ class FaultDetector:
         new = self._new
         wd = self._wd
         n_wd = int(wd.any())
-        if count:  # the motion estimate re-converges around the new fault first
+        if count:  # the motion estimate re-converges around the new fault first, and the
+            # others' baselines are learnt afresh under the new load sharing
             self._mst[1] = self.params.motion_holdoff_s
+            self._bn[:] = 0.0
         if self.params.use_motion and nu is not None and nu_dot_meas is not None:
             nu_a = np.ascontiguousarray(nu, dtype=np.float64)
             acc = np.ascontiguousarray(nu_dot_meas, dtype=np.float64)
