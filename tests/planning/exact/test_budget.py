@@ -171,15 +171,20 @@ def test_no_stop_reported_when_the_planner_finishes() -> None:
 
 
 def test_thousand_cages_with_a_small_time_limit() -> None:
-    """1,000 cages, 10 ROVs, 8 stations, 1 s: a valid plan (scale mode), never proven optimal,
-    with a positive bound (the wall clock is only used as the planner's time source)."""
+    """1,000 cages, 10 ROVs, 8 stations, 1 s on the wall clock: a valid plan (scale mode),
+    never proven optimal; on a clock that stands still the same steps give a positive bound
+    (no assertion on the machine's speed)."""
     sc = scale_instance(np.random.default_rng(7), 10, 1000, 8)
     intent = MissionIntent.inspect_all(sc)
     res = plan_exact(sc, intent, time_limit_s=1.0)
     assert res.method == "scale" and not res.optimal
-    assert 0.0 < res.lower_bound_m < res.total_distance_m
     assert res.memory_estimate_mb < 200.0
     _check_valid(res, sc, intent)
+    if res.stopped_in != "lower bound":
+        assert res.lower_bound_m > 0.0
+    still = plan_exact(sc, intent, time_limit_s=1.0, clock=lambda: 0.0)
+    assert still.stopped_by == "" and 0.0 < still.lower_bound_m < still.total_distance_m
+    _check_valid(still, sc, intent)
 
 
 # --------------------------------------------------------------------------- memory budget
@@ -216,6 +221,13 @@ def test_memory_budget_refused_below_the_scale_estimate() -> None:
     res = plan_exact(sc, intent, time_limit_s=5.0, memory_limit_mb=need * (1 + 1e-9))
     assert res.method == "scale" and res.memory_estimate_mb <= need * (1 + 1e-9)
     _check_valid(res, sc, intent)
+
+
+def test_no_cages_left_to_plan() -> None:
+    """An intent with no cage (a replan after the last inspection) sizes its budget too."""
+    sc = builtin_scenario("paper-w0")
+    res = plan_exact(sc, MissionIntent(cages=()), clock=lambda: 0.0)
+    assert sum(res.plan.inspected[r] != () for r in sc.rov_ids) == 0
 
 
 @pytest.mark.parametrize("bad", [0.0, -1.0, math.inf, math.nan, True])

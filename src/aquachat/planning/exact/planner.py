@@ -237,7 +237,7 @@ def memory_plan(n_cages: int, n_rovs: int, n_stations: int, limit_mb: float,
             f"the planner needs about {scale_min / _MIB:.1f} MiB for {n} cages, {nr} ROVs and "
             f"{ns} stations even in its scale mode, over the memory budget of "
             f"{float(limit_mb):g} MiB; raise the budget or plan fewer cages")
-    rows = int(max(1, min(_LAZY_ROWS_MAX, n, (limit - scale_min) // (4 * row) + 1)))
+    rows = int(max(1, min(_LAZY_ROWS_MAX, n, (limit - scale_min) // max(1, 4 * row) + 1)))
     scale_b = scale_bytes(n, nr, ns) + rows * row
     seq = EXACT_MAX_SEQUENCES + 1 if n_sequences is None else int(n_sequences)
     dense_b = _dense_bytes(n, nr, ns, seq) if n <= DENSE_MAX_CAGES else math.inf
