@@ -1,359 +1,261 @@
-"""Benchmark: our RRT* + shortening vs the exact shortest path and OMPL (RRT*, BIT*).
+"""Benchmark: our RRT* + shortening vs OMPL's RRT* and BIT* at equal CPU time (issue 14, item 5).
 
 World: the paper's (W0) five cages at (0,0), (+-20,+-20), diameter 5 m, net z 0 to -5, inflated by
-0.3 m; docking stations (10, 0) and (25, 25) at z = 0. Queries: pairs of inspection points (4 per
-cage, 3.0 m from the centre) and stations at constant depth (z = 0 and z = -2.5), plus 3-D
-queries (a station at z = 0 to an inspection point at z = -5, and between inspection points at
-different depths).
+0.3 m; docking stations (10, 0) and (25, 25) at z = 0. Queries (only those whose straight line is
+blocked, drawn by a seeded numpy Generator): pairs of inspection points (4 per cage, 3.0 m from
+the centre) and stations at constant depth (z = 0 and z = -2.5), planned in the planar slice
+(``planar``) and in the 3-D box (``3d``: x/y box around the farm + 10 m, z in [-30, 0]), and pairs
+at different depths (``3d-deep``: a station or inspection point at z = 0 to one at z = -5).
 
-Sections
---------
-planar : the workspace is the slice at the query's depth, so the tangent-visibility-graph length
-         is the exact optimum (ratio >= 1 for every planner, up to OMPL's discrete edge checks).
-3d     : the full workspace (x/y box around the farm + 10 m, z in [-30, 0]). For constant-depth
-         queries the ratio is to the exact constant-depth length, an upper bound of the 3-D
-         optimum (a path may pass beneath a cage; ratio < 1 is then possible).
+Conditions (see :mod:`aquachat.bench.paths`):
 
-OMPL uses the same state-validity checker (exact point test against the inflated cages) with its
-discrete motion validator (resolution 0.1 m); its paths are checked afterwards with our exact
-segment test ("ok" column: fraction whose every edge is collision-free).
+- OMPL runs to each CPU budget (``--budgets``, ms of the planner thread's CPU clock); ours runs
+  its fixed schedules (default, 0/50/800 iterations after the first solution, and the paper's
+  algorithm without tightening), CPU time measured the same way.
+- OMPL's checkers: ``compiled-exact`` (numba point test + the exact segment test ours uses, one
+  callback per edge; the main rows, named by the planner alone), ``compiled`` (numba point test,
+  OMPL's discrete motion validator at 0.1 m) and ``python`` (pure-Python point test, 0.1 m: the
+  old benchmark). The numba compile time is measured before the runs and printed separately.
+- Simplification: OMPL's raw path and ``PathSimplifier.simplifyMax`` of it (its CPU time added to
+  the row's); ours: the tree path and the shortcut + tightened path (both inside its time).
+- Lengths are divided by a lower bound of the optimum (``aquachat.bench.paths.reference_length``):
+  exact in the planar slice; in 3-D the smaller of the in-band and under-the-cage bounds, equal to
+  the constant-depth optimum (an upper bound) where the "ref exact" column says so.
+- A path that fails our exact segment test counts as unsolved.
 
 Usage::
 
-    python benchmarks/bench_rrt.py [--queries N] [--budget-ms 20] [--seed 0] [--no-ompl]
+    python benchmarks/bench_rrt.py [--queries 50] [--budgets 5 10 20 50 100] [--seed 0]
+                                   [--out out/bench_rrt] [--no-ompl]
 
-The printed times are wall-clock on this machine; compare only numbers from the same run.
+Ratios theirs/ours are per query against ``ours`` (default schedule) measured in the same run.
 """
 
 from __future__ import annotations
 
 import argparse
-import itertools
+import json
 import math
 import time
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import asdict
+from pathlib import Path
 
 import numpy as np
 
-from aquachat.guidance.geometry import (
-    DEFAULT_MARGIN,
-    Bounds,
-    Cylinder,
-    cylinder_arrays,
-    inflate_all,
-    point_is_free,
-    segments_collide,
+from aquachat.bench.paths import (
+    OUR_SCHEDULES,
+    PlannerRun,
+    Query,
+    Reference,
+    RowSummary,
+    call_costs,
+    compile_checkers,
+    count_our_checks,
+    make_queries,
+    paired_ratio,
+    paper_world,
+    reference_length,
+    run_ompl,
+    run_ours,
+    seed_ompl,
+    summarise,
 )
-from aquachat.guidance.rrt import PlanningError, RRTStarParams, path_length, plan_path
-from aquachat.guidance.shortest import shortest_path
 
 __all__ = [
     "Query",
-    "QueryResult",
-    "make_queries",
+    "main",
     "paper_world",
     "run_ompl",
     "run_ours",
-    "summarise",
-    "main",
+    "run_benchmark",
 ]
 
-CAGE_CENTRES = ((0.0, 0.0), (20.0, 20.0), (20.0, -20.0), (-20.0, 20.0), (-20.0, -20.0))
-STATIONS = ((10.0, 0.0), (25.0, 25.0))
+SECTIONS = ("planar", "3d", "3d-deep")
+OMPL_PLANNERS = ("RRTstar", "BITstar")
 
 
-@dataclass(frozen=True)
-class Query:
-    """A start/goal pair (m) with the workspace to plan in."""
-
-    start: tuple[float, float, float]
-    goal: tuple[float, float, float]
-    bounds: Bounds
-    section: str  # "planar" or "3d"
-
-    @property
-    def constant_depth(self) -> bool:
-        return abs(self.start[2] - self.goal[2]) < 1e-9
+def _references(
+    queries: Sequence[Query], cages: Sequence, runs: Sequence[PlannerRun]
+) -> list[Reference]:
+    """Lower/upper bounds per query; a valid path found by any planner lowers the upper bound."""
+    refs = [reference_length(q, cages) for q in queries]
+    best = [math.inf] * len(queries)
+    for r in runs:
+        if r.valid and r.length < best[r.query]:
+            best[r.query] = r.length
+    return [Reference(ref.lower, min(ref.upper, b)) for ref, b in zip(refs, best, strict=True)]
 
 
-@dataclass(frozen=True)
-class QueryResult:
-    """One planner on one query."""
-
-    planner: str
-    section: str
-    length: float  # m, inf on failure
-    time_s: float  # wall clock
-    cpu_s: float  # process CPU time (robust to other load on the machine)
-    exact: float  # exact constant-depth length (m), nan for 3-D queries
-    valid: bool  # every edge passes our exact collision test
-    straight: bool  # the straight line was free
-
-
-def paper_world() -> tuple[tuple[Cylinder, ...], Bounds]:
-    """The paper's W0 cages and the 3-D workspace (farm box + 10 m, z in [-30, 0])."""
-    cages = tuple(Cylinder(x, y, 2.5, 0.0, -5.0) for x, y in CAGE_CENTRES)
-    pts = np.array([[x, y, 0.0] for x, y in STATIONS])
-    return cages, Bounds.around(cages, pts, margin=10.0, z_min=-30.0, z_max=0.0)
-
-
-def _inspection_points() -> list[tuple[float, float]]:
-    out = []
-    for cx, cy in CAGE_CENTRES:
-        for a in (0.0, 90.0, 180.0, 270.0):
-            out.append((cx + 3.0 * math.cos(math.radians(a)), cy + 3.0 * math.sin(math.radians(a))))
-    return out
-
-
-def make_queries(bounds: Bounds, n: int | None, rng: np.random.Generator) -> list[Query]:
-    """Constant-depth pairs (planar and 3-D sections) plus 3-D queries; ``n`` per section."""
-    insp = _inspection_points()
-    flat: list[tuple[tuple[float, float, float], tuple[float, float, float]]] = []
-    for z in (0.0, -2.5):
-        pts = insp + (list(STATIONS) if z == 0.0 else [])
-        for p, q in itertools.combinations(pts, 2):
-            flat.append(((p[0], p[1], z), (q[0], q[1], z)))
-    deep: list[tuple[tuple[float, float, float], tuple[float, float, float]]] = []
-    for st in STATIONS:
-        for p in insp:
-            deep.append(((st[0], st[1], 0.0), (p[0], p[1], -5.0)))
-    for p, q in itertools.combinations(insp, 2):
-        deep.append(((p[0], p[1], 0.0), (q[0], q[1], -5.0)))
-
-    def pick(items: list, k: int | None) -> list:
-        if k is None or k >= len(items):
-            return items
-        idx = rng.choice(len(items), size=k, replace=False)
-        return [items[i] for i in sorted(idx)]
-
-    queries = [Query(s, g, bounds.with_depth(s[2]), "planar") for s, g in pick(flat, n)]
-    queries += [Query(s, g, bounds, "3d") for s, g in pick(flat, n)]
-    queries += [Query(s, g, bounds, "3d") for s, g in pick(deep, n)]
-    return queries
-
-
-def _valid(w: np.ndarray, infl: np.ndarray) -> bool:
-    if len(w) < 2:
-        return False
-    return not bool(np.any(segments_collide(w[:-1], w[1:], infl)))
-
-
-def _exact(q: Query, cages: Sequence[Cylinder]) -> float:
-    if not q.constant_depth:
-        return math.nan
-    return shortest_path(q.start, q.goal, cages, margin=DEFAULT_MARGIN).length
-
-
-def run_ours(
-    queries: Sequence[Query],
-    cages: Sequence[Cylinder],
+def run_benchmark(
+    n_queries: int,
+    budgets_ms: Sequence[float],
     rng: np.random.Generator,
-    params: RRTStarParams = RRTStarParams(),  # noqa: B008 - frozen
-) -> list[QueryResult]:
-    """Our planner on every query."""
-    infl = cylinder_arrays(inflate_all(cages, params.margin))
-    out = []
-    for q in queries:
-        t0, c0 = time.perf_counter(), time.process_time()
-        try:
-            p = plan_path(q.start, q.goal, cages, q.bounds, rng, params)
-            dt, dc = time.perf_counter() - t0, time.process_time() - c0
-            out.append(
-                QueryResult("ours", q.section, p.length, dt, dc, _exact(q, cages),
-                            _valid(p.waypoints, infl), p.straight_line)
-            )
-        except PlanningError:
-            dt, dc = time.perf_counter() - t0, time.process_time() - c0
-            out.append(QueryResult("ours", q.section, math.inf, dt, dc, _exact(q, cages), False,
-                                   False))
+    seed: int,
+    ompl: bool = True,
+    side_budget_ms: float = 20.0,
+    call_samples: int = 2000,
+) -> dict:
+    """Every run of the comparison; ``side_budget_ms``: the budget of the ``compiled`` and
+    ``python`` checker rows (the ``compiled-exact`` rows run at every budget); ``call_samples``:
+    calls timed per checker (:func:`aquachat.bench.paths.call_costs`)."""
+    cages, bounds = paper_world()
+    compile_s = compile_checkers()
+    queries = make_queries(bounds, n_queries, rng, cages=cages)
+    runs = run_ours(queries, cages, rng, OUR_SCHEDULES)
+    our_checks = count_our_checks(queries, cages, rng)
+    costs: dict[str, float] = {}
+    if ompl:
+        seed_ompl(seed)
+        for planner in OMPL_PLANNERS:
+            for b in budgets_ms:
+                runs += run_ompl(queries, cages, planner, b / 1e3, checker="compiled-exact")
+            for checker in ("compiled", "python"):
+                runs += run_ompl(queries, cages, planner, side_budget_ms / 1e3, checker=checker)
+        costs = call_costs(cages, bounds, rng, call_samples)
+    refs = _references(queries, cages, runs)
+    return {"queries": queries, "runs": runs, "refs": refs, "compile_s": compile_s,
+            "our_checks": our_checks, "call_costs": costs}
+
+
+def _groups(runs: Sequence[PlannerRun], section: str) -> dict[tuple[str, float], list[PlannerRun]]:
+    out: dict[tuple[str, float], list[PlannerRun]] = {}
+    for r in runs:
+        if r.section == section:
+            key = (r.planner, -1.0 if math.isnan(r.budget_s) else r.budget_s * 1e3)
+            out.setdefault(key, []).append(r)
     return out
 
 
-def run_ompl(
-    queries: Sequence[Query],
-    cages: Sequence[Cylinder],
-    planner: str,
-    budget_s: float,
-    seed: int = 0,
-    simplify: bool = False,
-    margin: float = DEFAULT_MARGIN,
-    resolution: float = 0.1,
-) -> list[QueryResult]:
-    """OMPL ``planner`` ("RRTstar" or "BITstar") with a time budget on every query.
-
-    Raises
-    ------
-    ImportError
-        If the ``ompl`` package is not installed.
-    """
-    from ompl import base as ob
-    from ompl import geometric as og
-    from ompl import util as ou
-
-    ou.setLogLevel(ou.LogLevel.LOG_NONE)
-    ou.RNG.setSeed(seed)
-    infl_cyl = inflate_all(cages, margin)
-    infl = cylinder_arrays(infl_cyl)
-    tuples = [tuple(map(float, row)) for row in infl]
-    name = planner + ("+simplify" if simplify else "")
-    out = []
-    for q in queries:
-        planar = q.bounds.is_planar
-        dim = 2 if planar else 3
-        space = ob.RealVectorStateSpace(dim)
-        rb = ob.RealVectorBounds(dim)
-        lo, hi = q.bounds.low, q.bounds.high
-        for k in range(dim):
-            rb.setLow(k, float(lo[k]))
-            rb.setHigh(k, float(hi[k]))
-        space.setBounds(rb)
-        ss = og.SimpleSetup(space)
-        z_fixed = float(q.start[2])
-
-        def valid(state: object, _planar: bool = planar, _z: float = z_fixed) -> bool:
-            p = (state[0], state[1], _z if _planar else state[2])  # type: ignore[index]
-            return point_is_free(p, tuples)
-
-        ss.setStateValidityChecker(valid)
-        si = ss.getSpaceInformation()
-        si.setStateValidityCheckingResolution(resolution / space.getMaximumExtent())
-        start = space.allocState()
-        goal = space.allocState()
-        for k in range(dim):
-            start[k] = float(q.start[k])
-            goal[k] = float(q.goal[k])
-        ss.setStartAndGoalStates(start, goal)
-        ss.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
-        ss.setPlanner(og.RRTstar(si) if planner == "RRTstar" else og.BITstar(si))
-        t0, c0 = time.perf_counter(), time.process_time()
-        ss.solve(budget_s)
-        ok = ss.haveExactSolutionPath()
-        if ok and simplify:
-            ss.simplifySolution()
-        dt, dc = time.perf_counter() - t0, time.process_time() - c0
-        exact = _exact(q, cages)
-        if not ok:
-            out.append(QueryResult(name, q.section, math.inf, dt, dc, exact, False, False))
-            continue
-        states = ss.getSolutionPath().getStates()
-        w = np.array(
-            [[s[0], s[1], z_fixed if planar else s[2]] for s in states], dtype=float
-        )
-        out.append(
-            QueryResult(name, q.section, path_length(w), dt, dc, exact, _valid(w, infl), False)
-        )
-    return out
+def _print_section(section: str, res: dict) -> list[RowSummary]:
+    runs, refs = res["runs"], res["refs"]
+    lower = [r.lower for r in refs]
+    sec_q = [i for i, q in enumerate(res["queries"]) if q.section == section]
+    exact = sum(refs[i].kind == "exact" for i in sec_q)
+    gap = np.array([refs[i].upper / refs[i].lower for i in sec_q])
+    print(f"\n== {section}: {len(sec_q)} queries, reference exact for {exact}, bounds for "
+          f"{len(sec_q) - exact} (upper/lower median {np.median(gap):.4f}, max {np.max(gap):.4f}; "
+          f"upper: constant-depth optimum or the best valid path found); length / lower bound")
+    groups = _groups(runs, section)
+    ours = groups[("ours", -1.0)]
+    head = (f"{'planner':24s} {'budget':>6s} {'solved':>6s} {'med':>7s} {'worst':>7s} "
+            f"{'raw med':>7s} {'cpu ms':>7s} {'simp ms':>7s} {'checks':>7s} {'ptc':>6s} "
+            f"{'len/ours':>8s} {'cpu/ours':>8s}")
+    print(head)
+    print("-" * len(head))
+    rows = []
+    for (name, budget), rs in groups.items():
+        s = summarise(rs, lower)
+        rows.append(s)
+        lr, cr = paired_ratio(rs, ours)
+        btxt = "-" if budget < 0 else f"{budget:g}"
+        print(f"{name:24s} {btxt:>6s} {s.solved:6.2f} {s.ratio_med:7.4f} {s.ratio_max:7.4f} "
+              f"{s.raw_ratio_med:7.4f} {s.cpu_ms:7.2f} {s.simplify_ms:7.2f} {s.checks:7.0f} "
+              f"{s.ptc:6.0f} {lr:8.4f} {cr:8.2f}")
+    return rows
 
 
-def summarise(results: Sequence[QueryResult], best: dict[int, float] | None = None) -> dict:
-    """Median/p95 of the length ratio (to the exact constant-depth length) and of the time."""
-    r = np.array([x.length / x.exact for x in results if math.isfinite(x.exact)], dtype=float)
-    r = r[np.isfinite(r)]
-    t = np.array([x.time_s for x in results]) * 1e3
-    c = np.array([x.cpu_s for x in results]) * 1e3
-    blocked = np.array([x.time_s for x in results if not x.straight]) * 1e3
-    return {
-        "n": len(results),
-        "solved": float(np.mean([math.isfinite(x.length) for x in results])),
-        "ok": float(np.mean([x.valid for x in results])),
-        "ratio_med": float(np.median(r)) if r.size else math.nan,
-        "ratio_p95": float(np.percentile(r, 95)) if r.size else math.nan,
-        "ratio_max": float(np.max(r)) if r.size else math.nan,
-        "within2": float(np.mean(r <= 1.02)) if r.size else math.nan,
-        "t_med": float(np.median(t)),
-        "t_p95": float(np.percentile(t, 95)),
-        "cpu_med": float(np.median(c)),
-        "cpu_p95": float(np.percentile(c, 95)),
-        "t_blocked_med": float(np.median(blocked)) if blocked.size else math.nan,
+def _within_budget(res: dict, budgets_ms: Sequence[float]) -> None:
+    ours = [r for r in res["runs"] if r.planner == "ours"]
+    print("\nours (default schedule) finished within the budget, fraction of queries:")
+    for sec in SECTIONS:
+        cpu = np.array([r.total_cpu_s for r in ours if r.section == sec]) * 1e3
+        print(f"  {sec:8s} " + "  ".join(f"{b:g} ms {np.mean(cpu <= b):.2f}" for b in budgets_ms))
+
+
+def _print_costs(res: dict) -> None:
+    print(f"\nnumba compile of the OMPL checkers: {res['compile_s']:.2f} s CPU (before the runs)")
+    oc = np.array(res["our_checks"])
+    print(f"ours: segment tests per query median {np.median(oc):.0f}, max {np.max(oc):.0f}")
+    if res["call_costs"]:
+        print("CPU per validity call (us; OMPL's via SpaceInformation from Python, random 3-D "
+              "points and segments):")
+        for k, v in res["call_costs"].items():
+            print(f"  {k:30s} {v * 1e6:8.3f}")
+
+
+def _figure(rows: list[RowSummary], out: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, len(SECTIONS), figsize=(13, 7), sharex=True)
+    for j, sec in enumerate(SECTIONS):
+        sr = [r for r in rows if r.section == sec]
+        curves: dict[str, list[RowSummary]] = {}
+        for r in sr:
+            key = "ours (schedules)" if r.planner.startswith("ours") else r.planner
+            curves.setdefault(key, []).append(r)
+        for name, rs in curves.items():
+            rs = sorted(rs, key=lambda r: r.cpu_ms)
+            x = [r.cpu_ms for r in rs]
+            style = "o-" if len(rs) > 1 else "s"
+            axes[0, j].plot(x, [r.ratio_med for r in rs], style, label=name)
+            axes[1, j].plot(x, [r.ratio_max for r in rs], style, label=name)
+        axes[0, j].set_title(sec)
+        axes[1, j].set_xlabel("median CPU per query (ms, planning + simplification)")
+        axes[1, j].set_xscale("log")
+    axes[0, 0].set_ylabel("median length / lower bound")
+    axes[1, 0].set_ylabel("worst length / lower bound (solved)")
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "length_vs_cpu.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _write_json(res: dict, rows: list[RowSummary], out: Path) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "bench_rrt.json"
+    doc = {
+        "compile_s": res["compile_s"],
+        "call_costs_s": res["call_costs"],
+        "our_checks": res["our_checks"],
+        "references": [{"lower": r.lower, "upper": r.upper, "kind": r.kind} for r in res["refs"]],
+        "rows": [asdict(r) for r in rows],
+        "runs": [asdict(r) for r in res["runs"]],
     }
-
-
-def _table(rows: list[tuple[str, str, dict]], printer: Callable[[str], None]) -> None:
-    head = (f"{'section':8s} {'planner':18s} {'n':>4s} {'solved':>6s} {'ok':>5s} "
-            f"{'len/exact med':>13s} {'p95':>7s} {'max':>7s} {'<=2%':>5s} "
-            f"{'t med ms':>8s} {'t p95':>7s} {'t med blocked':>13s} {'cpu med':>7s} "
-            f"{'cpu p95':>7s}")
-    printer(head)
-    printer("-" * len(head))
-    for sec, name, s in rows:
-        printer(
-            f"{sec:8s} {name:18s} {s['n']:4d} {s['solved']:6.2f} {s['ok']:5.2f} "
-            f"{s['ratio_med']:13.4f} {s['ratio_p95']:7.4f} {s['ratio_max']:7.4f} "
-            f"{s['within2']:5.2f} {s['t_med']:8.2f} {s['t_p95']:7.2f} {s['t_blocked_med']:13.2f} "
-            f"{s['cpu_med']:7.2f} {s['cpu_p95']:7.2f}"
-        )
+    path.write_text(json.dumps(doc, indent=1, default=str), encoding="utf-8")
+    return path
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--queries", type=int, default=60, help="queries per group (default 60)")
-    ap.add_argument("--budget-ms", type=float, default=20.0, help="OMPL time budget per query")
+    ap.add_argument("--queries", type=int, default=50, help="blocked queries per section")
+    ap.add_argument("--budgets", type=float, nargs="+", default=[5.0, 10.0, 20.0, 50.0, 100.0],
+                    help="OMPL CPU budgets (ms)")
+    ap.add_argument("--side-budget", type=float, default=20.0,
+                    help="budget (ms) of the compiled/python discrete-checker rows")
+    ap.add_argument("--call-samples", type=int, default=2000,
+                    help="points/segments timed per validity checker")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", type=Path, default=Path("out/bench_rrt"))
     ap.add_argument("--no-ompl", action="store_true")
     args = ap.parse_args(argv)
-    rng = np.random.default_rng(args.seed)
-    cages, bounds = paper_world()
-    queries = make_queries(bounds, args.queries, rng)
-    print(f"{len(queries)} queries; OMPL budget {args.budget_ms:.1f} ms; seed {args.seed}")
-    results: dict[str, list[QueryResult]] = {"ours": run_ours(queries, cages, rng)}
-    if not args.no_ompl:
-        try:
-            b = args.budget_ms / 1e3
-            results["OMPL RRTstar"] = run_ompl(queries, cages, "RRTstar", b, args.seed)
-            results["OMPL RRTstar+simp"] = run_ompl(queries, cages, "RRTstar", b, args.seed,
-                                                    simplify=True)
-            results["OMPL BITstar"] = run_ompl(queries, cages, "BITstar", b, args.seed)
-        except ImportError:
-            print("ompl not installed: OMPL columns skipped")
-    rows = []
-    for sec in ("planar", "3d"):
-        for name, res in results.items():
-            rows.append((sec, name, summarise([x for x in res if x.section == sec])))
-    _table(rows, print)
-    # 3-D queries without an exact reference: ratio to the best length any planner found
-    idx3 = [i for i, q in enumerate(queries) if not q.constant_depth]
-    if idx3:
-        best = [min(res[i].length for res in results.values()) for i in idx3]
-        print("\n3-D queries (different depths): length / best of all planners (solved only)")
-        for name, res in results.items():
-            r = np.array([res[i].length / b for i, b in zip(idx3, best, strict=True)])
-            r = r[np.isfinite(r)]
-            t = np.array([res[i].time_s for i in idx3]) * 1e3
-            if r.size == 0:
-                print(f"  {name:18s} no solution")
-                continue
-            print(f"  {name:18s} solved {r.size}/{len(idx3)} median {np.median(r):.4f} "
-                  f"p95 {np.percentile(r, 95):.4f} max {np.max(r):.4f}  "
-                  f"t med {np.median(t):.2f} ms p95 {np.percentile(t, 95):.2f} ms")
-    ours = results["ours"]
-    blocked = [i for i, x in enumerate(ours) if not x.straight]
-    print(f"\nours: {len(blocked)}/{len(ours)} queries needed RRT* (straight line blocked)")
-    open_q = [i for i, x in enumerate(ours) if x.straight]
-    if open_q:
-        print("open queries (straight line free), median wall time: " + ", ".join(
-            f"{name} {np.median([res[i].time_s for i in open_q]) * 1e3:.2f} ms"
-            for name, res in results.items()))
-    t_ours = float(np.median([x.time_s for x in ours]))
-    c_ours = float(np.median([x.cpu_s for x in ours]))
-    cb_ours = float(np.median([ours[i].cpu_s for i in blocked])) if blocked else math.nan
-    print(f"ours: median CPU {c_ours * 1e3:.2f} ms per query, {cb_ours * 1e3:.2f} ms when blocked "
-          f"(wall {t_ours * 1e3:.2f} ms)")
-    tb_ours = float(np.median([ours[i].time_s for i in blocked])) if blocked else math.nan
-    for name, res in results.items():
-        if name == "ours":
-            continue
-        t_o = float(np.median([x.time_s for x in res]))
-        tb_o = float(np.median([res[i].time_s for i in blocked])) if blocked else math.nan
-        pairs = [(a.length, b.length) for a, b in zip(ours, res, strict=True)
-                 if math.isfinite(a.length) and math.isfinite(b.length)]
-        pb = [(ours[i].length, res[i].length) for i in blocked
-              if math.isfinite(ours[i].length) and math.isfinite(res[i].length)]
-        lr = np.median([a / b for a, b in pairs]) if pairs else math.nan
-        lrb = np.median([a / b for a, b in pb]) if pb else math.nan
-        print(f"ours vs {name}: median time theirs/ours {t_o / t_ours:.2f}x "
-              f"(blocked only {tb_o / tb_ours:.2f}x); median length ours/theirs {lr:.4f} "
-              f"(blocked only {lrb:.4f})")
+    t0, c0 = time.perf_counter(), time.process_time()
+    try:
+        import ompl  # noqa: F401
+        have_ompl = not args.no_ompl
+    except ImportError:
+        print("ompl not installed: OMPL rows skipped")
+        have_ompl = False
+    res = run_benchmark(args.queries, args.budgets, np.random.default_rng(args.seed), args.seed,
+                        ompl=have_ompl, side_budget_ms=args.side_budget,
+                        call_samples=args.call_samples)
+    print(f"{len(res['queries'])} queries (straight line blocked), seed {args.seed}; "
+          f"budgets {args.budgets} ms CPU")
+    rows: list[RowSummary] = []
+    for sec in SECTIONS:
+        rows += _print_section(sec, res)
+    _within_budget(res, args.budgets)
+    _print_costs(res)
+    fig = _figure(rows, args.out)
+    js = _write_json(res, rows, args.out)
+    print(f"\nfigure {fig}; runs {js}; whole benchmark {time.perf_counter() - t0:.0f} s wall, "
+          f"{time.process_time() - c0:.0f} s CPU")
     return 0
 
 
