@@ -50,12 +50,13 @@ def robust_table(runs: int, seed: int) -> list[str]:
     """Markdown rows of the robust detector table (see the module docstring): per case and ESC
     telemetry, false alarms per hour of healthy operation (before each run's onset; count and
     hours), runs in which another thruster was also declared after the onset (misattribution
-    while the estimate re-converges), missed detections, detection delay mean / p95 / max."""
+    while the estimate re-converges), missed detections, faults found within 3 s, detection
+    delay mean / p95 / max."""
     rows = [
         "| case | ESC telemetry | runs | false alarms, healthy vehicle: per h (count, h) | "
-        "other thruster blamed after the onset (runs) | missed | "
+        "other thruster blamed after the onset (runs) | missed | found < 3 s | "
         "delay mean / p95 / max (s) | wall (s) |",
-        "|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for name, health, reads, escs in ROBUST_CASES:
         for esc in escs:
@@ -83,9 +84,10 @@ def robust_table(runs: int, seed: int) -> list[str]:
                 if o.fault is not None and any(d.t >= o.fault.at_s for d in o.false_alarms)
             )
             hours = st.fault_free_hours
+            fast = f"{int(np.sum(st.delays() < 3.0))} of {st.n_faulty}"
             rows.append(
                 f"| {name} | {esc} | {st.n_runs} | {before / hours:.2f} ({before}, "
-                f"{hours:.2f} h) | {after_runs} | {missed} | {delay} | {wall:.0f} |"
+                f"{hours:.2f} h) | {after_runs} | {missed} | {fast} | {delay} | {wall:.0f} |"
             )
             print(rows[-1], flush=True)
     return rows
