@@ -151,6 +151,20 @@ def test_exact_search_stops_at_the_deadline(monkeypatch: pytest.MonkeyPatch) -> 
     _check_valid(res, sc, intent)
 
 
+def test_exact_tables_stop_at_the_deadline(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The deadline is read while the sequence tables are built (every CHECK_EVERY
+    sequences); the heuristic then plans with what time is left."""
+    sc = random_instance(np.random.default_rng(0), n_rovs=3, n_cages=6, n_stations=2)
+    intent = MissionIntent.inspect_all(sc)
+    clock = _ExpiringClock()
+    _expire_when(monkeypatch, ExactSearch, "build_tables", clock)
+    res = plan_exact(sc, intent, time_limit_s=5.0, clock=clock)
+    assert (res.stopped_by, res.stopped_in) == ("time limit", "exact search")
+    assert res.method == "heuristic" and not res.optimal
+    assert clock.reads_after <= 40
+    _check_valid(res, sc, intent)
+
+
 def test_heuristic_local_search_stops_at_the_deadline(monkeypatch: pytest.MonkeyPatch) -> None:
     sc = random_instance(np.random.default_rng(0), n_rovs=3, n_cages=6, n_stations=2)
     intent = MissionIntent.inspect_all(sc)

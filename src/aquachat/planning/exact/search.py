@@ -20,18 +20,22 @@ from aquachat.planning.exact.patterns import enumerate_patterns, sequence_bounds
 from aquachat.planning.exact.problem import Problem
 from aquachat.planning.exact.routes import INF_ROUTE, SolvedRoute, empty_route, refine_stops
 
-__all__ = ["MAX_SPLITS", "TIE_RTOL", "Clock", "ExactSearch", "TooLarge"]
+__all__ = ["CHECK_EVERY", "MAX_SPLITS", "TIE_RTOL", "Clock", "ExactSearch", "TooLarge"]
 
 #: Most work splits the exact mode enumerates before giving up (:class:`TooLarge`).
 MAX_SPLITS = 200_000
 #: Relative tolerance within which two totals count as tied (the makespan decides).
 TIE_RTOL = 1e-9
+#: Sequences scored (or work splits visited) between two deadline checks while the tables and
+#: the splits are built.
+CHECK_EVERY = 4096
 
 _Split = tuple[tuple[frozenset[int], int], ...]  # per ROV: (cage subset, final station)
 
 
 class TooLarge(Exception):
-    """The exact mode's enumeration of work splits exceeds :data:`MAX_SPLITS`."""
+    """The exact mode's enumeration of work splits exceeds :data:`MAX_SPLITS`, or the deadline
+    passed while the tables or the splits were built (then :attr:`ExactSearch.timed_out`)."""
 
 
 class Clock:
@@ -90,6 +94,15 @@ class ExactSearch:
         self.memo: dict[tuple[int, frozenset[int], int], tuple[SolvedRoute | None, float]] = {}
         self.complete = True
         self.timed_out = False
+        self._ticks = 0
+
+    def _tick(self) -> None:
+        """Every :data:`CHECK_EVERY` calls, read the clock; past the deadline raise
+        :class:`TooLarge` with :attr:`timed_out` set."""
+        self._ticks += 1
+        if self._ticks % CHECK_EVERY == 0 and self.clock.over():
+            self.timed_out = True
+            raise TooLarge
 
     def build_tables(self) -> None:
         """Score every admissible sequence of every ROV (:attr:`seqs`, :attr:`table`)."""
@@ -102,6 +115,7 @@ class ExactSearch:
             if rv.inspects:
                 for seq, bounds in sequence_bounds(P, rv):
                     self.nodes += 1
+                    self._tick()
                     key = frozenset(seq)
                     by_set.setdefault(key, []).append((seq, bounds))
                     old = tab.get(key)
@@ -180,6 +194,7 @@ class ExactSearch:
                 choice: _Split) -> None:
             if len(out) > MAX_SPLITS:
                 raise TooLarge
+            self._tick()
             if i == nr:
                 if covered == all_cages:
                     out.append((cost, choice))
