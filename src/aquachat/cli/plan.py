@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from aquachat import api
-from aquachat.cli.common import ScenarioOpt, api_errors, out, print_plan, reads_input
+from aquachat.cli.common import ScenarioOpt, api_errors, err, out, print_plan, reads_input
 from aquachat.cli.llm import (
     ApproachOpt,
     FallbackOpt,
@@ -95,6 +95,10 @@ def plan_cmd(
         out_file.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
     if as_json:
         sys.stdout.write(json.dumps(doc, indent=2) + "\n")
+        if result.exact is not None and result.exact.stopped_by:
+            err.print(f"note: the planner was stopped by the {result.exact.stopped_by} "
+                      f"({result.exact.stopped_in}): the best valid plan found so far, not "
+                      "proven optimal", markup=False)
         return
     if result.intent is not None:
         out.print(f"[bold]{world.id}[/] v{world.version}: {describe_intent(result.intent, world)}")

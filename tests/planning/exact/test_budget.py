@@ -256,6 +256,18 @@ def test_cli_memory_limit_refusal_names_the_option() -> None:
     assert "--memory-limit-mb" in got.output and "memory budget" in got.output
 
 
+def test_cli_says_when_a_budget_stopped_the_planner() -> None:
+    """paper-w0 under a 10 MiB budget: the dense tables do not fit, the scale mode plans, and
+    the output (and stderr beside --json) says so."""
+    args = ["plan", "Inspect all fish nets", "--memory-limit-mb", "10"]
+    got = CliRunner().invoke(app, args)
+    assert got.exit_code == 0, got.output
+    assert "stopped by the memory budget (dense tables)" in got.output
+    got = CliRunner().invoke(app, [*args, "--json"])
+    assert got.exit_code == 0
+    assert "note: the planner was stopped by the memory budget" in got.output
+
+
 # --------------------------------------------------------------------------- scale mode
 
 
