@@ -33,6 +33,7 @@ from aquachat.guidance.helix import HelixTrajectory
 from aquachat.vehicle.control import PIDGains
 from aquachat.vehicle.current import WaterCurrent
 from aquachat.vehicle.params import NET_BUOYANCY_SCALE, BlueROV2Params
+from aquachat.vehicle.physics import SimulationDivergedError
 from aquachat.vehicle.sensors import SensorSuite, realistic_suite
 from aquachat.vehicle.sim import DEFAULT_WEIGHTS, CurrentModel, SimResult, VehicleSpec, simulate
 from aquachat.vehicle.thrusters import ThrusterFault, ThrusterParams
@@ -399,7 +400,15 @@ class RealisticRow:
     per_seed: list[dict[str, object]]
 
     def _values(self, key: str) -> NDArray[np.float64]:
-        return np.array([float(r[key]) for r in self.per_seed])  # type: ignore[arg-type]
+        """Per-seed values of ``key``; a diverged seed counts as infinitely bad."""
+        return np.array(
+            [float(r[key]) if key in r else math.inf for r in self.per_seed]  # type: ignore[arg-type]
+        )
+
+    @property
+    def diverged(self) -> list[dict[str, object]]:
+        """Seeds whose run diverged (capsized), with the message."""
+        return [r for r in self.per_seed if "diverged" in r]
 
     @property
     def median(self) -> dict[str, float]:
@@ -417,6 +426,8 @@ class RealisticRow:
         """Normal/F2/F2,5: every seed within :data:`GOALS`; F2,4,5: every seed's roll and pitch
         within :data:`TILT_GOAL`."""
         w = self.worst
+        if self.diverged:
+            return False
         if self.failed == (2, 4, 5):
             return w["max_abs_pitch"] <= TILT_GOAL and w["max_abs_roll"] <= TILT_GOAL
         return all(w[a] <= GOALS[a] for a in AXES)
@@ -431,9 +442,13 @@ class RealisticRow:
 
     def as_dict(self) -> dict[str, object]:
         """JSON-ready: the medians at the top level, then worst, per seed, goal."""
+        def finite(d: dict[str, float]) -> dict[str, float | None]:
+            return {k: (v if math.isfinite(v) else None) for k, v in d.items()}
+
         return {
-            **self.median,
-            "worst": self.worst,
+            **finite(self.median),
+            "worst": finite(self.worst),
+            "diverged_seeds": [r["seed"] for r in self.diverged],
             "per_seed": self.per_seed,
             "failed_thrusters": list(self.failed),
             "weights": list(self.weights),
@@ -473,11 +488,13 @@ def run_realistic_condition(
     fraction: float = REALISTIC_MODEL_ERROR,
     tilt_limit: float | None = REALISTIC_TILT_LIMIT,
     dt: float = 0.02,
-) -> tuple[dict[str, object], SimResult]:
+) -> tuple[dict[str, object], SimResult | None]:
     """One seed of one realistic condition: the controller (nominal model) gets the navigation
     filter's estimate from ``sensors`` (default :func:`realistic_suite`); the plant is
     :func:`realistic_plant` of ``seed`` in ``water``; gusts and sensor noise from
-    ``numpy.random.default_rng([seed, 1])``. Errors are of the true state."""
+    ``numpy.random.default_rng([seed, 1])``. Errors are of the true state. A run whose state
+    runs away (a capsize: |pitch| > 1.4 rad) gives ``{"seed", "diverged": message}`` and no
+    result."""
     helix = helix or control_helix()
     w = tuple(float(x) for x in (weights if weights is not None else DEFAULT_WEIGHTS))
     plant, thrusters = realistic_plant(seed, fraction)
@@ -489,15 +506,18 @@ def run_realistic_condition(
         sensors=sensors or realistic_suite(),
         tilt_limit=tilt_limit,
     )
-    res = simulate(
-        [spec],
-        duration=duration,
-        dt=dt,
-        params=plant,
-        thrusters=thrusters,
-        water=water,
-        rng=np.random.default_rng([seed, 1]),
-    )[0]
+    try:
+        res = simulate(
+            [spec],
+            duration=duration,
+            dt=dt,
+            params=plant,
+            thrusters=thrusters,
+            water=water,
+            rng=np.random.default_rng([seed, 1]),
+        )[0]
+    except SimulationDivergedError as err:  # a capsize is a result, not a crash of the bench
+        return {"seed": int(seed), "diverged": str(err)}, None
     row: dict[str, object] = {
         "seed": int(seed),
         **res.mean_abs_error(),

@@ -46,7 +46,10 @@ def realistic_control(
         med, worst = row.median, row.worst
         cells = [f"{med[a]:.4f} ({worst[a]:.4f})" for a in AXES]
         cells += [f"{med[k]:.3f} ({worst[k]:.3f})" for k in ("max_abs_pitch", "max_abs_roll")]
-        table.add_row(name, *cells, "meets" if row.meets_goal() else "MISSES")
+        verdict = "meets" if row.meets_goal() else "MISSES"
+        if row.diverged:
+            verdict += f", {len(row.diverged)} capsized"
+        table.add_row(name, *cells, verdict)
     console = Console(width=max(Console().width, 150))
     console.print(table)
     goal = ", ".join(f"{a} <= {v}" for a, v in GOALS.items())
