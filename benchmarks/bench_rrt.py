@@ -130,6 +130,7 @@ def _groups(runs: Sequence[PlannerRun], section: str) -> dict[tuple[str, float],
 def _print_section(section: str, res: dict) -> list[RowSummary]:
     runs, refs = res["runs"], res["refs"]
     lower = [r.lower for r in refs]
+    upper = [r.upper for r in refs]
     sec_q = [i for i, q in enumerate(res["queries"]) if q.section == section]
     exact = sum(refs[i].kind == "exact" for i in sec_q)
     gap = np.array([refs[i].upper / refs[i].lower for i in sec_q])
@@ -139,18 +140,20 @@ def _print_section(section: str, res: dict) -> list[RowSummary]:
     groups = _groups(runs, section)
     ours = groups[("ours", -1.0)]
     head = (f"{'planner':24s} {'budget':>6s} {'solved':>6s} {'med':>7s} {'worst':>7s} "
-            f"{'raw med':>7s} {'cpu ms':>7s} {'simp ms':>7s} {'checks':>7s} {'ptc':>6s} "
+            f"{'med/up':>7s} {'wst/up':>7s} {'raw med':>7s} {'cpu ms':>7s} {'simp ms':>7s} "
+            f"{'checks':>7s} {'ptc':>6s} "
             f"{'len/ours':>8s} {'cpu/ours':>8s}")
     print(head)
     print("-" * len(head))
     rows = []
     for (name, budget), rs in groups.items():
-        s = summarise(rs, lower)
+        s = summarise(rs, lower, upper)
         rows.append(s)
         lr, cr = paired_ratio(rs, ours)
         btxt = "-" if budget < 0 else f"{budget:g}"
         print(f"{name:24s} {btxt:>6s} {s.solved:6.2f} {s.ratio_med:7.4f} {s.ratio_max:7.4f} "
-              f"{s.raw_ratio_med:7.4f} {s.cpu_ms:7.2f} {s.simplify_ms:7.2f} {s.checks:7.0f} "
+              f"{s.upper_med:7.4f} {s.upper_max:7.4f} {s.raw_ratio_med:7.4f} {s.cpu_ms:7.2f} "
+              f"{s.simplify_ms:7.2f} {s.checks:7.0f} "
               f"{s.ptc:6.0f} {lr:8.4f} {cr:8.2f}")
     return rows
 
@@ -185,7 +188,9 @@ def _figure(rows: list[RowSummary], out: Path) -> Path:
         sr = [r for r in rows if r.section == sec]
         curves: dict[str, list[RowSummary]] = {}
         for r in sr:
-            key = "ours (schedules)" if r.planner.startswith("ours") else r.planner
+            key = r.planner
+            if r.planner.startswith("ours") and r.planner != "ours paper":
+                key = "ours (schedules: i0, i50, default, i800)"
             curves.setdefault(key, []).append(r)
         for name, rs in curves.items():
             rs = sorted(rs, key=lambda r: r.cpu_ms)

@@ -456,7 +456,7 @@ def seed_ompl(seed: int) -> None:
 
 
 def _cpu_deadline(
-    budget_s: float, counter: itertools.count
+    budget_s: float, counter: itertools.count, wall_first: bool = True
 ) -> tuple[object, Callable[[], float]]:
     """A termination condition at ``budget_s`` s of this thread's CPU time, and that clock.
 
@@ -464,7 +464,7 @@ def _cpu_deadline(
     GIL, which ``solve`` holds). It is OMPL's wall-clock condition at ``budget_s`` AND the CPU
     clock: a thread's CPU time never runs ahead of the wall clock, so the conjunction is the CPU
     condition, and OMPL's C++ ``&&`` calls the Python CPU check (counted by ``counter``) only
-    once the wall budget is spent."""
+    once the wall budget is spent (``wall_first=False``: the CPU condition alone)."""
     from ompl import base as ob
 
     clk = time.pthread_getcpuclockid(threading.get_ident())
@@ -480,6 +480,8 @@ def _cpu_deadline(
         return time.clock_gettime(clk) >= deadline
 
     cpu = ob.PlannerTerminationCondition(expired)
+    if not wall_first:
+        return cpu, now
     wall = ob.timedPlannerTerminationCondition(budget_s)
     return ob.plannerAndTerminationCondition(wall, cpu), now
 
@@ -669,8 +671,10 @@ def call_costs(
     OMPL's entries time ``SpaceInformation.isValid`` / ``checkMotion`` called from Python, so a
     Python-to-C++ call sits on top of OMPL's C++-to-Python callback (an upper bound of what a
     call costs inside a planner); ``ompl noop state`` is that round trip with a checker that
-    returns True. ``ours segment`` is :func:`~aquachat.guidance.geometry.segment_is_free` as our
-    planner calls it (Python, no trampoline).
+    returns True; ``ompl cpu-time termination check`` is one evaluation of the budget condition
+    once the wall budget is spent (see :func:`_cpu_deadline`). ``ours segment`` is
+    :func:`~aquachat.guidance.geometry.segment_is_free` as our planner calls it (Python, no
+    trampoline).
     """
     from aquachat.guidance.geometry import segment_is_free
 
@@ -687,6 +691,8 @@ def call_costs(
         state_s, motion_s = _ompl_call_costs(setup, pts, n)
         out[f"ompl {checker} state"] = state_s
         out[f"ompl {checker} motion"] = motion_s
+    ptc, _ = _cpu_deadline(1e9, itertools.count(), wall_first=False)
+    out["ompl cpu-time termination check"] = _timed_calls(ptc.eval, n)  # type: ignore[attr-defined]
     noop = _ompl_setup(q, "RRTstar", np.zeros((0, 5)), "python", 0.1, itertools.count())
     noop.ss.setStateValidityChecker(lambda s: True)
     st0 = noop.space.allocState()
@@ -700,7 +706,9 @@ class RowSummary:
     """One planner configuration on one section: lengths over the lower bound of each query.
 
     ``solved``: fraction with a valid final path; ``ratio_*`` over the solved queries (``nan``
-    when none); ``cpu_ms``: median total CPU (ms); ``checks``/``ptc``: median callbacks per query.
+    when none) to the lower bound, ``upper_*`` to the upper bound (the best known length: below 1
+    only where a planner beat the constant-depth optimum); ``cpu_ms``: median total CPU (ms);
+    ``checks``/``ptc``: median callbacks per query.
     """
 
     planner: str
@@ -710,6 +718,8 @@ class RowSummary:
     solved: float
     ratio_med: float
     ratio_max: float
+    upper_med: float
+    upper_max: float
     raw_ratio_med: float
     cpu_ms: float
     simplify_ms: float
@@ -722,10 +732,15 @@ def _stat(values: Sequence[float], fn: Callable[[NDArray[np.float64]], float]) -
     return float(fn(a)) if a.size else math.nan
 
 
-def summarise(runs: Sequence[PlannerRun], lower: Sequence[float]) -> RowSummary:
-    """Summary of the runs of one configuration on one section (``lower``: per query index)."""
+def summarise(
+    runs: Sequence[PlannerRun], lower: Sequence[float], upper: Sequence[float] | None = None
+) -> RowSummary:
+    """Summary of the runs of one configuration on one section (``lower``, ``upper``: bounds per
+    query index; ``upper`` defaults to ``lower``)."""
     r0 = runs[0]
+    upper = lower if upper is None else upper
     ratio = [x.length / lower[x.query] for x in runs]
+    to_upper = [x.length / upper[x.query] for x in runs]
     raw = [x.raw_length / lower[x.query] for x in runs]
     checks = [float(x.checks) for x in runs if x.checks >= 0]
     return RowSummary(
@@ -736,6 +751,8 @@ def summarise(runs: Sequence[PlannerRun], lower: Sequence[float]) -> RowSummary:
         solved=float(np.mean([x.valid and math.isfinite(x.length) for x in runs])),
         ratio_med=_stat(ratio, np.median),
         ratio_max=_stat(ratio, np.max),
+        upper_med=_stat(to_upper, np.median),
+        upper_max=_stat(to_upper, np.max),
         raw_ratio_med=_stat(raw, np.median),
         cpu_ms=float(np.median([x.total_cpu_s for x in runs])) * 1e3,
         simplify_ms=float(np.median([x.simplify_cpu_s for x in runs])) * 1e3,
