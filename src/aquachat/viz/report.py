@@ -312,6 +312,7 @@ def _rov_rows(s: Mapping[str, Any]) -> list[tuple[str, list[tuple[str, str]]]]:
             ("docked at", str(e.get("docked_at") or "not docked")),
             ("intended station", str(e.get("intended_station") or "–")),
             ("coverage", _fmt_cov(e.get("coverage"))),
+            ("image coverage (usable images)", _fmt_cov(e.get("image_coverage"))),
             ("energy", _num(e.get("energy_wh"), 1, "Wh")),
             ("distance", _num(e.get("distance_m"), 1, "m")),
             ("mean |tracking error|", _tracking(e, "mean_abs")),
@@ -337,6 +338,7 @@ def _mission_rows(c: ReportContent) -> list[tuple[str, str]]:
         ("total energy", _num(s.get("total_energy_wh"), 1, "Wh")),
         ("replans", _num(s.get("n_replans"), 0)),
         ("coverage (all ROVs)", _fmt_cov(s.get("coverage"))),
+        ("image coverage (all ROVs)", _fmt_cov(s.get("image_coverage"))),
         ("events", str(len(c.record.events))),
     ]
     return rows
