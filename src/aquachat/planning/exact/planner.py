@@ -31,10 +31,16 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from aquachat.planning.exact.bounds import assignment_bound
 from aquachat.planning.exact.heuristic import Heuristic
+from aquachat.planning.exact.objective import (
+    OBJECTIVES,
+    ObjectiveModel,
+    TimingModel,
+    objective_model,
+)
 from aquachat.planning.exact.problem import (
     InfeasibleMission,
     Problem,
@@ -130,6 +136,23 @@ class ExactResult:
         The planner's estimate of its peak memory in the mode it ran (MiB).
     phase_s : dict
         Phase -> wall time (s, :func:`time.perf_counter`, not the injected clock).
+    objective : str
+        What was minimised after the dockings: ``"distance"`` (default), ``"makespan"`` or
+        ``"energy"`` (:mod:`~aquachat.planning.exact.objective`). With another objective than
+        distance, ``lower_bound_m``/``gap`` stay the distance's (a weaker bound: the least
+        sum of leg bounds in the exact mode) and ``optimal`` refers to the objective.
+    objective_value : float
+        The plan's value of the objective (``objective_unit``).
+    objective_lower_bound : float
+        A proven lower bound of the objective over the valid plans with the least dockings.
+    objective_gap : float
+        ``(value - bound) / value`` (0 when the value is 0).
+    objective_unit : str
+        ``"m"``, ``"s"`` or ``"Wh"``.
+    makespan_s : float
+        Mission completion time of the plan in the objective's timing model (s).
+    energy_wh : float
+        Fleet energy of the plan in the objective's energy model (Wh).
     """
 
     plan: Plan
@@ -149,6 +172,13 @@ class ExactResult:
     memory_limit_mb: float = DEFAULT_MEMORY_LIMIT_MB
     memory_estimate_mb: float = 0.0
     phase_s: dict[str, float] = field(default_factory=dict)
+    objective: str = "distance"
+    objective_value: float = math.nan
+    objective_lower_bound: float = math.nan
+    objective_gap: float = math.nan
+    objective_unit: str = "m"
+    makespan_s: float = math.nan
+    energy_wh: float = math.nan
 
 
 class PlanningBudgetExceeded(RuntimeError):
@@ -327,6 +357,9 @@ class _Budget:
     stopped_by: str = ""
     stopped_in: str = ""
     phase_s: dict[str, float] = field(default_factory=dict)
+    objective: ObjectiveModel | None = None
+    objective_lower: float = math.nan
+    model: ObjectiveModel | None = None
 
     def stop(self, by: str, phase: str) -> None:
         """Record the first budget stop."""
@@ -344,8 +377,9 @@ def _solve(P: Problem, clock: Clock,
     budget = budget if budget is not None else _Budget(memory_plan(0, 0, 0, math.inf))
     nodes = 0
     t0 = time.perf_counter()
+    obj = budget.objective
     if _ordered_sequence_count(P) <= EXACT_MAX_SEQUENCES:
-        search = ExactSearch(P, clock)
+        search = ExactSearch(P, clock, obj)
         try:
             got = search.run()
         except TooLarge:
@@ -356,6 +390,9 @@ def _solve(P: Problem, clock: Clock,
         if search.timed_out:
             budget.stop("time limit", "exact search")
         if got is not None:
+            if search.objective is not None:
+                budget.objective_lower = got[1]
+                return got[0], search.distance_lower, "exact", nodes
             return got[0], got[1], "exact", nodes
         if search.complete:
             raise InfeasibleMission(
@@ -370,6 +407,8 @@ def _solve(P: Problem, clock: Clock,
     budget.timed("heuristic", t0)
     t0 = time.perf_counter()
     lower = assignment_bound(P, clock.deadline, now=clock.now)
+    if obj is not None:
+        budget.objective_lower = obj.fleet_bound(P, lower)
     budget.timed("lower bound", t0)
     return routes, lower, "heuristic", nodes
 
@@ -384,6 +423,8 @@ def _solve_scale(P: Problem, clock: Clock,
     budget.timed("scale heuristic", t0)
     t0 = time.perf_counter()
     lower = scale_bound(P, check=clock.over)
+    if budget.objective is not None:
+        budget.objective_lower = budget.objective.fleet_bound(P, lower)
     budget.timed("lower bound", t0)
     return routes, lower, "scale", heur.moves
 
@@ -445,6 +486,24 @@ def _assemble(P: Problem, routes: list[SolvedRoute], lower: float, method: str, 
     budget.timed("assemble", t_start)
     mem = budget.memory
     est = mem.dense_mb if mem.dense else mem.scale_mb
+    model = budget.model if budget.model is not None else objective_model(P)
+    values = {name: _plan_value(P, replace(model, name=name), rov_plans, per_rov)
+              for name in OBJECTIVES}
+    value = values[model.name]
+    if model.name == "distance":
+        obj_lower = lower
+    else:
+        obj_lower = min(budget.objective_lower, value)
+        if not math.isfinite(obj_lower):
+            obj_lower = model.fleet_bound(P, lower)
+        optimal = (method == "exact" and P.count_mode
+                   and value - obj_lower <= _OPT_RTOL * value)
+    obj_gap = 0.0 if value <= 0 else max(0.0, (value - obj_lower) / value)
+    if model.name != "distance":
+        state = ("proven optimal" if optimal else
+                 f"lower bound {obj_lower:.3f} {model.unit}, gap {100 * obj_gap:.3g} %")
+        explanation += (f" Objective {model.name} (after the fewest dockings): "
+                        f"{value:.3f} {model.unit}, {state}.")
     return ExactResult(
         plan=Plan(rov_plans),
         total_distance_m=total,
@@ -463,14 +522,41 @@ def _assemble(P: Problem, routes: list[SolvedRoute], lower: float, method: str, 
         memory_limit_mb=mem.limit_mb,
         memory_estimate_mb=est if math.isfinite(est) else 0.0,
         phase_s=dict(budget.phase_s),
+        objective=model.name,
+        objective_value=value,
+        objective_lower_bound=obj_lower,
+        objective_gap=obj_gap,
+        objective_unit=model.unit,
+        makespan_s=values["makespan"],
+        energy_wh=values["energy"],
     )
+
+
+def _plan_value(P: Problem, model: ObjectiveModel, rov_plans: dict[str, RovPlan],
+                per_rov: dict[str, float]) -> float:
+    """The fleet's value of a plan under ``model`` (per-ROV travel from the rollout)."""
+    index = {c: i for i, c in enumerate(P.cage_ids)}
+    vals = []
+    for rv in P.rovs:
+        acts = rov_plans[rv.id].actions
+        moves = [a for a in acts if isinstance(a, MoveTo)]
+        if not moves:
+            vals.append(0.0)
+            continue
+        cages = [index[a.target] for a in acts if isinstance(a, InspectNet)]
+        docks = sum(1 for a in moves[:-1] if a.is_docking)
+        vals.append(model.route_value(rv, per_rov[rv.id], cages, docks, len(moves)))
+    return model.aggregate(vals)
 
 
 def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
                time_limit_s: float = 10.0, minimize_dockings: bool = True,
                memory_limit_mb: float = DEFAULT_MEMORY_LIMIT_MB,
-               clock: Callable[[], float] = time.perf_counter) -> ExactResult:
-    """The valid plan of least total travel distance for a world and a mission intent.
+               clock: Callable[[], float] = time.perf_counter,
+               objective: str = "distance",
+               timing: TimingModel | None = None) -> ExactResult:
+    """The valid plan of least total travel distance (or another ``objective``) for a world
+    and a mission intent.
 
     Parameters
     ----------
@@ -496,6 +582,15 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
     clock : callable
         Time source (s) every time check reads; default the wall clock
         (:func:`time.perf_counter`). Tests pass a fake clock to check the time limit.
+    objective : {"distance", "makespan", "energy"}
+        What is minimised after the dockings (:mod:`~aquachat.planning.exact.objective`):
+        total travel (default), mission completion time of the timing model, or fleet energy.
+        The exact mode is exact for each in count mode; the heuristic and scale modes plan by
+        distance and report the objective's value with a lower bound.
+    timing : TimingModel, optional
+        Speeds, helix and recharge times, powers of the makespan and energy objectives
+        (default: :class:`~aquachat.planning.exact.objective.TimingModel`, the executor's
+        defaults).
 
     Returns
     -------
@@ -508,7 +603,8 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
     PlanningBudgetExceeded
         Even the scale mode would need more memory than ``memory_limit_mb``.
     ValueError
-        ``time_limit_s`` or ``memory_limit_mb`` is not a positive finite number.
+        ``time_limit_s`` or ``memory_limit_mb`` is not a positive finite number, or
+        ``objective`` is unknown.
     """
     if not (isinstance(time_limit_s, int | float) and math.isfinite(time_limit_s)
             and time_limit_s > 0):
@@ -517,6 +613,8 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
             and math.isfinite(memory_limit_mb) and memory_limit_mb > 0):
         raise ValueError(
             f"memory_limit_mb = {memory_limit_mb!r}: must be a finite number > 0 MiB")
+    if objective not in OBJECTIVES:
+        raise ValueError(f"objective = {objective!r}: must be one of {', '.join(OBJECTIVES)}")
     clk = Clock(float(time_limit_s), clock)
     if intent is None:
         intent = MissionIntent.inspect_all(scenario)
@@ -526,6 +624,8 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
     P = Problem(scenario, intent, bool(minimize_dockings), lazy_rows=mem.lazy_rows)
     precheck(P)
     budget = _Budget(mem)
+    budget.model = objective_model(P, objective, timing)
+    budget.objective = budget.model if objective != "distance" else None
     if sizes[0] <= DENSE_MAX_CAGES:
         mem = memory_plan(*sizes, memory_limit_mb, _ordered_sequence_count(P))
         budget.memory = mem

@@ -16,6 +16,7 @@ import math
 import time
 from collections.abc import Callable
 
+from aquachat.planning.exact.objective import ObjectiveModel
 from aquachat.planning.exact.patterns import enumerate_patterns, sequence_bounds
 from aquachat.planning.exact.problem import Problem
 from aquachat.planning.exact.routes import INF_ROUTE, SolvedRoute, empty_route, refine_stops
@@ -83,11 +84,19 @@ class ExactSearch:
         False when the time limit or the split cap cut the search short.
     timed_out : bool
         True when the time limit cut it short.
+    objective : ObjectiveModel or None
+        What is minimised after the dockings (None: total distance, the original search).
+    distance_lower : float
+        With another objective: a lower bound (m) of the total travel of any plan with the
+        least dockings (the least sum of the parts' leg bounds over the work splits).
     """
 
-    def __init__(self, P: Problem, clock: Clock):
+    def __init__(self, P: Problem, clock: Clock, objective: ObjectiveModel | None = None):
         self.P = P
         self.clock = clock
+        self.objective = (objective if objective is not None and objective.name != "distance"
+                          else None)
+        self.distance_lower = math.inf
         self.nodes = 0
         self.seqs: list[dict[frozenset[int], list[tuple[tuple[int, ...], list[float]]]]] = []
         self.table: list[dict[frozenset[int], list[float]]] = []
@@ -200,6 +209,7 @@ class ExactSearch:
                     out.append((cost, choice))
                 return
             rest = all_cages - covered
+            obj = self.objective
             for subset, bounds in self.table[i].items():
                 if subset & covered:
                     continue
@@ -209,7 +219,12 @@ class ExactSearch:
                     if used.count(f) >= P.rovs_per_station or not math.isfinite(bounds[f]):
                         continue
                     used2 = (*used, f)
-                    rec(i + 1, covered | subset, used2, cost + bounds[f],
+                    if obj is None:
+                        part = bounds[f]
+                    else:
+                        part = obj.part_bound(P, P.rovs[i], sorted(subset), f, bounds[f])
+                    rec(i + 1, covered | subset, used2,
+                        max(cost, part) if obj is not None and obj.uses_max else cost + part,
                         (*choice, (subset, f)))
 
         rec(0, frozenset(), (), 0.0, ())
@@ -219,10 +234,13 @@ class ExactSearch:
         return out
 
     def run(self) -> tuple[list[SolvedRoute], float] | None:
-        """Best plan's routes (one per ROV) and the lower bound (m); None: no feasible split
-        found (infeasible when :attr:`complete`)."""
+        """Best plan's routes (one per ROV) and the lower bound (m; with another
+        :attr:`objective`, in its unit); None: no feasible split found (infeasible when
+        :attr:`complete`)."""
         self.build_tables()
         combos = self.combos()
+        if self.objective is not None:
+            return self._run_objective(combos)
         best: list[SolvedRoute] | None = None
         best_tot, best_mk = math.inf, math.inf
         lower = math.inf
@@ -254,3 +272,60 @@ class ExactSearch:
         if best is None:
             return None
         return best, min(lower, best_tot)
+
+    def _route_value(self, ri: int, subset: frozenset[int], rt: SolvedRoute) -> float:
+        """Value of a solved part under :attr:`objective`."""
+        assert self.objective is not None
+        if rt.final is None:
+            return 0.0
+        docks = sum(1 for st in rt.stops if st.cage is None)
+        return self.objective.route_value(self.P.rovs[ri], rt.length, sorted(subset), docks,
+                                          len(rt.stops) + 1)
+
+    def _run_objective(self, combos: list[tuple[float, _Split]]
+                       ) -> tuple[list[SolvedRoute], float] | None:
+        """:meth:`run` for a makespan or energy :attr:`objective`: the work splits in order of
+        their objective bound; per part the least-distance route (the least value for its
+        shape, :mod:`~aquachat.planning.exact.objective`); ties in value (1e-9 relative) go to
+        the smaller total distance."""
+        obj = self.objective
+        assert obj is not None
+        P = self.P
+        self.distance_lower = min(
+            (math.fsum(self.table[ri][sub][f] for ri, (sub, f) in enumerate(ch))
+             for _, ch in combos), default=math.inf)
+        best: list[SolvedRoute] | None = None
+        best_val, best_tot = math.inf, math.inf
+        lower = math.inf
+        for bound, choice in combos:
+            if bound > best_val * (1 + TIE_RTOL) + 1e-12:
+                break
+            if self.clock.over():
+                self.complete = False
+                self.timed_out = True
+                lower = min(lower, bound)
+                break
+            parts: list[SolvedRoute] = []
+            part_lbs = []
+            feasible = True
+            for ri, (subset, f) in enumerate(choice):
+                rt, plb = self.solve_part(ri, subset, f)
+                part_lbs.append(obj.part_bound(P, P.rovs[ri], sorted(subset), f, plb)
+                                if math.isfinite(plb) else math.inf)
+                if rt is None:
+                    feasible = False
+                else:
+                    parts.append(rt)
+            lower = min(lower, obj.aggregate(part_lbs))
+            if not feasible:
+                continue
+            val = obj.aggregate(self._route_value(ri, sub, rt)
+                                for ri, ((sub, _), rt) in enumerate(zip(choice, parts,
+                                                                         strict=True)))
+            tot = math.fsum(p.length for p in parts)
+            if val < best_val * (1 - TIE_RTOL) or (val <= best_val * (1 + TIE_RTOL)
+                                                    and tot < best_tot):
+                best, best_val, best_tot = parts, val, tot
+        if best is None:
+            return None
+        return best, min(lower, best_val)
