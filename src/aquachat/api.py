@@ -273,6 +273,7 @@ def plan(
     llm: str | None = None,
     time_limit_s: float = 10.0,
     memory_limit_mb: float | None = None,
+    objective: str = "distance",
     **options: Any,
 ) -> PlanResult:
     """Turn an instruction into a validated plan.
@@ -297,6 +298,11 @@ def plan(
         Exact planner memory budget, MiB (``approach="exact"`` only; None: 2048). A world even
         the planner's scale mode cannot plan within it is refused (:class:`InputError`,
         ``param="memory_limit_mb"``).
+    objective : {"distance", "makespan", "energy"}
+        What the exact planner minimises after the fewest dockings: total travel (default),
+        mission completion time in the executor's timing model, or fleet energy
+        (``approach="exact"`` only for another than distance; :class:`InputError`,
+        ``param="objective"``, for an unknown one).
     **options
         Passed to the approach (e.g. ``intent=`` to plan a given intent).
 
@@ -323,6 +329,16 @@ def plan(
             raise InputError(f"memory_limit_mb: value {memory_limit_mb!r}: must be a finite "
                              "number > 0 MiB", param="memory_limit_mb")
         options["memory_limit_mb"] = memory_limit_mb
+    if objective != "distance":
+        from aquachat.planning.exact.objective import OBJECTIVES
+
+        if objective not in OBJECTIVES:
+            raise InputError(f"objective: value {objective!r}: must be one of "
+                             f"{', '.join(OBJECTIVES)}", param="objective")
+        if approach != "exact":
+            raise InputError(f"objective: applies to the exact approach only, not "
+                             f"{approach!r}", param="objective")
+        options["objective"] = objective
     if llm is not None:
         from aquachat.llm import make_client
 

@@ -6,6 +6,7 @@ import time
 
 from aquachat.approaches.base import PlannerInternalError, PlanResult
 from aquachat.planning.exact import plan_exact
+from aquachat.planning.exact.objective import TimingModel
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.interpret import interpret_with_notes
 from aquachat.planning.validator import validate_plan
@@ -21,6 +22,8 @@ def plan_with_exact(
     intent: MissionIntent | None = None,
     time_limit_s: float = 10.0,
     memory_limit_mb: float | None = None,
+    objective: str = "distance",
+    timing: TimingModel | None = None,
 ) -> PlanResult:
     """Read the instruction with the rule-based interpreter, plan it exactly, validate it.
 
@@ -35,6 +38,10 @@ def plan_with_exact(
         Exact planner time limit (s).
     memory_limit_mb : float, optional
         Exact planner memory budget (MiB); None: its default.
+    objective : {"distance", "makespan", "energy"}
+        What the exact planner minimises after the dockings (default distance).
+    timing : TimingModel, optional
+        Timing model of the makespan and energy objectives (default: the executor's defaults).
 
     Returns
     -------
@@ -57,7 +64,8 @@ def plan_with_exact(
         read = interpret_with_notes(instruction, scenario)
         intent, notes, read_by = read.intent, tuple(read.notes), "interpreter"
     memory = {} if memory_limit_mb is None else {"memory_limit_mb": memory_limit_mb}
-    exact = plan_exact(scenario, intent, time_limit_s=time_limit_s, **memory)
+    exact = plan_exact(scenario, intent, time_limit_s=time_limit_s, objective=objective,
+                       timing=timing, **memory)
     report = validate_plan(exact.plan, scenario, intent)
     if not report.valid:
         raise PlannerInternalError(

@@ -40,6 +40,7 @@ from aquachat.cli.llm import (
     print_approach_summary,
     replanner_client,
 )
+from aquachat.cli.plan import ObjectiveOpt
 
 if TYPE_CHECKING:
     from aquachat.api import MissionRun
@@ -247,6 +248,7 @@ def mission_cmd(
         float, typer.Option("--time-limit", min=0.01, help="Planner time limit (s).")
     ] = 10.0,
     config_file: ConfigOpt = None,
+    objective: ObjectiveOpt = "distance",
     approach: ApproachOpt = "exact",
     llm: LLMOpt = None,
     transcript: TranscriptOpt = None,
@@ -277,7 +279,12 @@ def mission_cmd(
         settings = _run_settings(world, config_file, quick, seed, fault)
         if instruction is None:
             instruction = settings.instruction or world.instruction or "Inspect all fish nets."
-        planned = api.plan(instruction, world, time_limit_s=time_limit, **options)
+        if objective != "distance":  # the run's own timing (speeds, helix, recharge)
+            from aquachat.planning.exact.objective import TimingModel
+
+            options["timing"] = TimingModel.from_settings(settings.mission)
+        planned = api.plan(instruction, world, time_limit_s=time_limit, objective=objective,
+                           **options)
     if not planned.valid:
         if planned.plan is not None and planned.report is not None:
             print_plan(planned.plan, planned.report)

@@ -30,7 +30,7 @@ if TYPE_CHECKING:
     from aquachat.planning.plan import Plan
     from aquachat.planning.validator import ValidationReport
 
-__all__ = ["TABLE_MAX_ACTIONS", "plan_cmd", "register", "validate_cmd"]
+__all__ = ["TABLE_MAX_ACTIONS", "ObjectiveOpt", "plan_cmd", "register", "validate_cmd"]
 
 #: Most plan actions printed as tables; a larger plan is summarised one line per ROV (the full
 #: plan with --json or --out): rich needs about 2 ms per table row.
@@ -39,6 +39,11 @@ TABLE_MAX_ACTIONS = 2000
 TimeLimitOpt = Annotated[
     float, typer.Option("--time-limit", min=0.01, help="Planner time limit (s): at any size "
                         "the best valid plan found by then (the output says when it stopped).")
+]
+ObjectiveOpt = Annotated[
+    str, typer.Option("--objective", help="What the exact planner minimises after the fewest "
+                      "dockings: distance (total travel, default), makespan (mission "
+                      "completion time of the executor's timing model) or energy (fleet Wh).")
 ]
 MemoryLimitOpt = Annotated[
     float | None, typer.Option("--memory-limit-mb", min=1.0, help="Planner memory budget "
@@ -61,6 +66,7 @@ def plan_cmd(
     ] = None,
     time_limit: TimeLimitOpt = 10.0,
     memory_limit_mb: MemoryLimitOpt = None,
+    objective: ObjectiveOpt = "distance",
     approach: ApproachOpt = "exact",
     llm: LLMOpt = None,
     transcript: TranscriptOpt = None,
@@ -82,7 +88,7 @@ def plan_cmd(
     with api_errors():
         world = api.load_scenario(scenario)
         result = api.plan(instruction, world, time_limit_s=time_limit,
-                          memory_limit_mb=memory_limit_mb, **options)
+                          memory_limit_mb=memory_limit_mb, objective=objective, **options)
     if not result.valid:
         if result.plan is not None and result.report is not None:
             print_plan(result.plan, result.report)
@@ -114,11 +120,18 @@ def plan_cmd(
         print_plan(result.plan, result.report)
     exact = result.exact
     if exact is not None:
-        gap = "proven optimal" if exact.optimal else f"gap {100 * exact.gap:.2f} %"
+        by_distance = exact.objective == "distance"
+        gap = "proven optimal" if exact.optimal and by_distance else f"gap {100 * exact.gap:.2f} %"
         out.print(
             f"total travel {exact.total_distance_m:.2f} m (lower bound "
             f"{exact.lower_bound_m:.2f} m, {gap}), planned in {1000 * exact.wall_time_s:.1f} ms"
         )
+        if exact.objective != "distance":
+            state = ("proven optimal" if exact.optimal
+                     else f"gap {100 * exact.objective_gap:.2f} %")
+            out.print(f"{exact.objective} {exact.objective_value:.2f} {exact.objective_unit} "
+                      f"(lower bound {exact.objective_lower_bound:.2f} "
+                      f"{exact.objective_unit}, {state})")
         if exact.stopped_by:
             out.print(f"stopped by the {exact.stopped_by} ({exact.stopped_in}): the best valid "
                       f"plan found so far ({exact.method} mode), not proven optimal")

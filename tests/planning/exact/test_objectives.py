@@ -180,3 +180,20 @@ def test_leg_time_model_bounds_the_trapezoid(length: float) -> None:
 def test_unknown_objective_is_refused() -> None:
     with pytest.raises(ValueError, match="objective"):
         plan_exact(builtin_scenario("paper-w0"), objective="speed")
+
+
+def test_api_and_cli_objective() -> None:
+    from typer.testing import CliRunner
+
+    from aquachat import api
+    from aquachat.cli import app
+
+    res = api.plan("Inspect all fish nets", "paper-w0", objective="makespan")
+    assert res.exact is not None and res.exact.objective == "makespan" and res.valid
+    with pytest.raises(api.InputError, match="objective"):
+        api.plan("Inspect all fish nets", "paper-w0", objective="speed")
+    with pytest.raises(api.InputError, match="objective"):
+        api.plan("Inspect all fish nets", "paper-w0", objective="energy", approach="clp")
+    got = CliRunner().invoke(app, ["plan", "Inspect all fish nets", "--objective", "makespan"])
+    assert got.exit_code == 0, got.output
+    assert "makespan 2429" in got.output

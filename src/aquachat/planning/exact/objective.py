@@ -109,6 +109,14 @@ class TimingModel:
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"TimingModel.{name} = {v!r}: must be a finite number >= 0")
 
+    @classmethod
+    def from_settings(cls, settings: object) -> TimingModel:
+        """The timing model of any object with :class:`TimingModel`'s attribute names (a
+        :class:`aquachat.mission.config.MissionConfig`); missing ones keep the defaults."""
+        names = ("cruise_speed", "accel", "helix_pitch", "helix_speed", "recharge_time_s",
+                 "incapable_speed", "hotel_w")
+        return cls(**{n: float(getattr(settings, n)) for n in names if hasattr(settings, n)})
+
     def helix_s(self, height_m: float, radius_m: float) -> float:
         """Duration (s) of the helix over ``height_m`` at horizontal radius ``radius_m``."""
         turns = abs(height_m) / self.helix_pitch
