@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-__all__ = ["app", "cases", "control", "experiments", "interpret", "run"]
+__all__ = ["app", "cases", "control", "experiments", "interpret", "planner", "run"]
 
 app = typer.Typer(no_args_is_help=True)
 
@@ -172,6 +172,52 @@ def cases(
         table.add_row(r.case_id, case.instruction, verdict, f"{1000 * r.mean_time_s:.1f}", ref)
     Console(highlight=False, soft_wrap=True).print(table)
     raise typer.Exit(0 if all(r.successes == r.runs for r in runs) else 1)
+
+
+@app.command("planner")
+def planner(
+    json_out: Annotated[bool, typer.Option("--json", help="Print one JSON record per instance: "
+                        "id, rovs, cages, stations, objective, value, lower_bound, gap, "
+                        "time_s, optimal.")] = False,
+    objective: Annotated[
+        list[str] | None,
+        typer.Option("--objective", help="distance, makespan or energy (repeat for several); "
+                     "default distance."),
+    ] = None,
+    seeds: Annotated[int, typer.Option("--seeds", min=0, help="Random 3x6x2 and 2x7x2 worlds "
+                                       "per size.")] = 3,
+    large: Annotated[bool, typer.Option("--large/--no-large", help="Include the 10x50x4 "
+                                        "world.")] = True,
+    time_limit: Annotated[float, typer.Option("--time-limit", min=0.01, help="Planner time "
+                                              "limit per instance (s).")] = 10.0,
+) -> None:
+    """The exact planner on the CASES.md cases and random worlds: value, proven lower bound,
+    gap and time per instance and objective."""
+    from aquachat.bench.planner import planner_instances, planner_records
+    from aquachat.planning.exact.objective import OBJECTIVES
+
+    objectives = list(objective) if objective else ["distance"]
+    bad = [o for o in objectives if o not in OBJECTIVES]
+    if bad:
+        raise typer.BadParameter(f"unknown objective(s) {', '.join(bad)}; known: "
+                                 f"{', '.join(OBJECTIVES)}")
+    rows = planner_records(planner_instances(seeds, large), objectives, time_limit)
+    if json_out:  # a JSON array, one instance per line
+        typer.echo("[\n" + ",\n".join(json.dumps(r) for r in rows) + "\n]")
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="exact planner: value, lower bound, gap")
+    for col in ("id", "rovs x cages x stations", "objective", "value", "lower bound", "gap %",
+                "time s", "optimal", "method"):
+        table.add_column(col)
+    for r in rows:
+        table.add_row(str(r["id"]), f"{r['rovs']} x {r['cages']} x {r['stations']}",
+                      str(r["objective"]), f"{r['value']:.3f} {r['unit']}",
+                      f"{r['lower_bound']:.3f}", f"{100 * float(r['gap']):.2f}",  # type: ignore[arg-type]
+                      f"{r['time_s']:.3f}", "yes" if r["optimal"] else "no", str(r["method"]))
+    Console(highlight=False, soft_wrap=True).print(table)
 
 
 @app.command("interpret")
