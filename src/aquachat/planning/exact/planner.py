@@ -52,6 +52,7 @@ from aquachat.planning.exact.problem import (
 from aquachat.planning.exact.routes import SolvedRoute, node_point, route_nodes
 from aquachat.planning.exact.scale import ScaleHeuristic, scale_bound, scale_bytes
 from aquachat.planning.exact.search import MAX_SPLITS, Clock, ExactSearch, TooLarge
+from aquachat.planning.exact.trip_bound import trip_bound
 from aquachat.planning.grammar import format_battery_status, format_thruster_status
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.plan import DIRECTIONS, Action, InspectNet, MoveTo, Plan, RovPlan
@@ -407,6 +408,8 @@ def _solve(P: Problem, clock: Clock,
     budget.timed("heuristic", t0)
     t0 = time.perf_counter()
     lower = assignment_bound(P, clock.deadline, now=clock.now)
+    if not clock.over():  # the route-based bound (issue 14): trips between fixed points
+        lower = max(lower, trip_bound(P, check=clock.over))
     if obj is not None:
         budget.objective_lower = obj.fleet_bound(P, lower)
     budget.timed("lower bound", t0)
