@@ -16,12 +16,13 @@ lengths and it has as many station trips as intermediate dockings. The LP choose
   every cage; at least ``D`` when dockings are not minimised first),
 
 at the least sum of trip costs, each a lower bound of the trip's length: the least over the
-cages' orders and the end stations of the planner's lower-bound legs, each leg at its least
-over the helix directions (alternation and the circles' turning relaxed). All columns are
-enumerated (``O(n^Q)``; with ``Q <= 3`` about 21,000 cage sets at 50 cages), so the LP
-optimum is a valid bound of the integer problem, whose optimum bounds every plan. Solved by
-HiGHS (:func:`scipy.optimize.linprog`, dual simplex). Station capacity at the end, rule 4
-and the exact battery bookkeeping beyond counts are relaxed.
+cages' orders of the larger of (a) the planner's lower-bound legs, each at its least over the
+helix directions and stations, and (b) the *turning bound* (:class:`_Turning`: one point per
+circle must be both where the ROV arrives and where it leaves, which the leg bounds ignore).
+All columns are enumerated (``O(n^Q)``; with ``Q <= 3`` about 21,000 cage sets at 50
+cages), so the LP optimum is a valid bound of the integer problem, whose optimum bounds
+every plan. Solved by HiGHS (:func:`scipy.optimize.linprog`, dual simplex). Station capacity
+at the end, rule 4 and the exact battery bookkeeping beyond counts are relaxed.
 
 It applies when every inspecting ROV may inspect every cage, no cage is assigned, and
 ``Q <= 3``; otherwise :func:`trip_bound` returns ``-inf`` (no bound).
@@ -32,6 +33,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linprog
@@ -68,10 +70,96 @@ def _direction_free(P: Problem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return cc.reshape(n, n), sc.reshape(ns, n), cs.reshape(n, ns)
 
 
-def _set_costs(first: np.ndarray, cc: np.ndarray, last: np.ndarray,
-               k: int) -> tuple[list[tuple[int, ...]], np.ndarray]:
+@dataclass(frozen=True)
+class _Turning:
+    """Horizontal *node terms* of the turning bound for one kind of trip start ``X`` (an ROV
+    start, or any station) and the end ``Y`` (any station), m.
+
+    A trip's horizontal length through points ``q_t`` on its circles is at least half the sum,
+    over its nodes, of the distances from the node's point to the previous and to the next
+    node's set (each leg ``|q_t - q_t+1|`` is at least the distance from either end to the
+    other end's set); for a circle node that is at least ``h = min_p (d(p, S_prev) + d(p,
+    S_next))`` over the points ``p`` of its circle (a 256-point grid, less its Lipschitz
+    margin ``r * 2 pi / 256``), for a fixed end the exact point-circle distance.
+
+    Attributes
+    ----------
+    d_start, d_end : numpy.ndarray
+        ``[j]``: distance from ``X`` / ``Y`` to circle ``j``.
+    h_start : numpy.ndarray
+        ``[j, k]``: ``h`` at circle ``j`` between ``X`` and circle ``k``.
+    h_end : numpy.ndarray
+        ``[i, j]``: ``h`` at circle ``j`` between circle ``i`` and ``Y``.
+    h_single : numpy.ndarray
+        ``[j]``: ``h`` at circle ``j`` between ``X`` and ``Y``.
+    h_mid : numpy.ndarray
+        ``[i, j, k]``: ``h`` at circle ``j`` between circles ``i`` and ``k``.
+    """
+
+    d_start: np.ndarray
+    d_end: np.ndarray
+    h_start: np.ndarray
+    h_end: np.ndarray
+    h_single: np.ndarray
+    h_mid: np.ndarray
+
+
+_GRID = 256
+
+
+def _circle_points(P: Problem) -> np.ndarray:
+    """``[j, g, 2]``: grid points on the inspection circles (m)."""
+    th = np.linspace(-math.pi, math.pi, _GRID, endpoint=False)
+    c = np.asarray(P.cage_xy, dtype=float).reshape(P.n_cages, 1, 2)
+    ring = np.stack([np.cos(th), np.sin(th)], axis=1).reshape(1, _GRID, 2)
+    return c + P.standoff_m * ring
+
+
+def _turning_tables(P: Problem, pts: np.ndarray, start_xy: np.ndarray | None,
+                    h_mid: np.ndarray, d_circ: np.ndarray) -> _Turning:
+    """:class:`_Turning` for a start at ``start_xy`` (None: any station)."""
+    r = P.standoff_m
+    margin = r * 2.0 * math.pi / _GRID
+    centres = np.asarray(P.cage_xy, dtype=float)
+    stations = np.asarray(P.station_xy, dtype=float).reshape(P.n_stations, 2)
+    # [j, g]: distance of each grid point to the end (any station) and to the start
+    to_st = np.linalg.norm(pts[:, :, None, :] - stations[None, None, :, :], axis=3).min(axis=2)
+    if start_xy is None:
+        to_x = to_st
+        d_start = np.abs(np.linalg.norm(centres[:, None, :] - stations[None, :, :], axis=2)
+                         - r).min(axis=1)
+    else:
+        to_x = np.linalg.norm(pts - start_xy.reshape(1, 1, 2), axis=2)
+        d_start = np.abs(np.linalg.norm(centres - start_xy.reshape(1, 2), axis=1) - r)
+    d_end = np.abs(np.linalg.norm(centres[:, None, :] - stations[None, :, :], axis=2)
+                   - r).min(axis=1)
+    # d_circ[i, j, g]: distance from grid point g of circle j to circle i
+    h_start = (to_x[:, None, :] + d_circ.transpose(1, 0, 2)).min(axis=2) - margin
+    h_end = (d_circ + to_st[None, :, :]).min(axis=2) - margin
+    h_single = (to_x + to_st).min(axis=1) - margin
+    return _Turning(d_start, d_end, np.maximum(h_start, 0.0), np.maximum(h_end, 0.0),
+                    np.maximum(h_single, 0.0), h_mid)
+
+
+def _mid_tables(P: Problem, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``h_mid[i, j, k]`` and ``d_circ[i, j, g]`` (:class:`_Turning`)."""
+    r = P.standoff_m
+    n = P.n_cages
+    centres = np.asarray(P.cage_xy, dtype=float)
+    d_circ = np.abs(np.linalg.norm(pts[None, :, :, :] - centres[:, None, None, :], axis=3) - r)
+    h_mid = np.empty((n, n, n))
+    for j in range(n):
+        col = d_circ[:, j, :]
+        h_mid[:, j, :] = (col[:, None, :] + col[None, :, :]).min(axis=2)
+    h_mid -= r * 2.0 * math.pi / _GRID
+    return np.maximum(h_mid, 0.0), d_circ
+
+
+def _set_costs(first: np.ndarray, cc: np.ndarray, last: np.ndarray, k: int,
+               turn: _Turning | None = None) -> tuple[list[tuple[int, ...]], np.ndarray]:
     """Every cage set of size ``k`` and the least trip cost over its orders (m), given the
-    least leg into each first cage (``first[j]``) and out of each last cage (``last[i]``)."""
+    least leg into each first cage (``first[j]``) and out of each last cage (``last[i]``);
+    with ``turn``, each order's cost is the larger of the leg sum and the turning bound."""
     n = len(first)
     sets = list(itertools.combinations(range(n), k))
     if not sets:
@@ -83,6 +171,16 @@ def _set_costs(first: np.ndarray, cc: np.ndarray, last: np.ndarray,
         cost = first[cols[:, 0]] + last[cols[:, -1]]
         for t in range(k - 1):
             cost = cost + cc[cols[:, t], cols[:, t + 1]]
+        if turn is not None:
+            a, z = cols[:, 0], cols[:, -1]
+            nodes = turn.d_start[a] + turn.d_end[z]
+            if k == 1:
+                nodes = nodes + turn.h_single[a]
+            else:
+                nodes = nodes + turn.h_start[a, cols[:, 1]] + turn.h_end[cols[:, -2], z]
+                for t in range(1, k - 1):
+                    nodes = nodes + turn.h_mid[cols[:, t - 1], cols[:, t], cols[:, t + 1]]
+            cost = np.maximum(cost, 0.5 * nodes)
         best = np.minimum(best, cost)
     return sets, best
 
@@ -104,6 +202,9 @@ def trip_bound(P: Problem, check: Callable[[], bool] | None = None) -> float:
     if trip_columns(n, len(rovs), Q) > MAX_TRIP_COLUMNS:
         return -math.inf
     cc, sc, cs = _direction_free(P)
+    pts = _circle_points(P)
+    h_mid, d_circ = _mid_tables(P, pts)
+    turn_station = _turning_tables(P, pts, None, h_mid, d_circ)
     to_station = cs.min(axis=1)
     from_station = sc.min(axis=0)
     D = least_dockings(P)
@@ -112,7 +213,7 @@ def trip_bound(P: Problem, check: Callable[[], bool] | None = None) -> float:
     costs: list[np.ndarray] = []
     if D > 0:
         for k in range(1, Q + 1):
-            sets, cost = _set_costs(from_station, cc, to_station, k)
+            sets, cost = _set_costs(from_station, cc, to_station, k, turn_station)
             cols_cages += sets
             cols_rov += [-1] * len(sets)
             costs.append(cost)
@@ -126,8 +227,9 @@ def trip_bound(P: Problem, check: Callable[[], bool] | None = None) -> float:
         if not rv.inspects:
             continue
         first = np.array([min(rv.leg_start_cage[j]) for j in range(n)])
+        turn = _turning_tables(P, pts, np.asarray(rv.start[:2], dtype=float), h_mid, d_circ)
         for k in range(1, min(max(rv.start_inspections, 0), n) + 1):
-            sets, cost = _set_costs(first, cc, to_station, k)
+            sets, cost = _set_costs(first, cc, to_station, k, turn)
             cols_cages += sets
             cols_rov += [r] * len(sets)
             costs.append(cost)
