@@ -583,6 +583,7 @@ def simulate(
     transcript: str | os.PathLike[str] | None = None,
     progress: ProgressCallback | None = None,
     out: str | os.PathLike[str] | None = None,
+    conditions: str | None = None,
 ) -> MissionRun:
     """Fly a validated plan with every ROV at once in the simulator.
 
@@ -621,6 +622,11 @@ def simulate(
     out : path, optional
         Record the run into this folder *as it runs* (crash-safe, as the CLI does); without
         it the run is kept in memory until :meth:`MissionRun.save`.
+    conditions : {"ideal", "realistic"}, optional
+        Overrides ``config.conditions`` (default: the config's, ``"ideal"``): ``"realistic"``
+        flies every ROV on its navigation estimate in moving water with a plant off by up to
+        ±30 % (:class:`~aquachat.vehicle.conditions.RealisticConditions`, ``config.realistic``).
+        Recorded in ``config.yaml`` and ``summary.json``.
 
     Returns
     -------
@@ -657,7 +663,17 @@ def simulate(
     if instruction is None and mission_intent is not None and mission_intent.text:
         instruction = mission_intent.text
     model = _replanner_client(replanner, llm, client, transcript)
-    run_config = RunConfig(mission=config if config is not None else MissionConfig(), seed=seed,
+    mission_config = config if config is not None else MissionConfig()
+    if conditions is not None:
+        from dataclasses import replace as _replace
+
+        from aquachat.vehicle.conditions import CONDITIONS
+
+        if conditions not in CONDITIONS:
+            raise InputError(f"conditions: value {conditions!r} is not one of: "
+                             + ", ".join(CONDITIONS), param="conditions")
+        mission_config = _replace(mission_config, conditions=conditions)
+    run_config = RunConfig(mission=mission_config, seed=seed,
                            faults=specs, instruction=instruction, approach=approach,
                            intent=mission_intent, replanner=replanner,
                            replanner_llm=None if model is None else (llm or model.spec))

@@ -104,6 +104,15 @@ ConfigOpt = Annotated[
         "--seed / --fault are given.",
     ),
 ]
+ConditionsOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--conditions",
+        help="ideal (default: the controller reads the true state, still water, exact model) "
+        "or realistic (sensors + navigation EKF, 0.3 m/s current with gusts, plant off by up "
+        "to 30 %, tilt-safe allocation). Replaces the --config file's mission.conditions.",
+    ),
+]
 RunFn = Callable[[Callable[[float, float], None], Path], "MissionRun"]
 
 
@@ -119,9 +128,10 @@ def default_run_dir(scenario_id: str, root: Path = Path("runs")) -> Path:
 
 
 def _run_settings(world: Scenario, config_file: Path | None, quick: bool, seed: int | None,
-                  faults: list[str] | None) -> RunConfig:
-    """Mission settings, seed and faults from ``--quick``, ``--config``, ``--seed``, ``--fault``
-    (each option given on the command line wins over the file)."""
+                  faults: list[str] | None, conditions: str | None = None) -> RunConfig:
+    """Mission settings, seed, faults and conditions from ``--quick``, ``--config``,
+    ``--seed``, ``--fault``, ``--conditions`` (each option given on the command line wins over
+    the file)."""
     from dataclasses import replace
 
     from aquachat.mission.config import MissionConfig, RunConfig
@@ -130,6 +140,13 @@ def _run_settings(world: Scenario, config_file: Path | None, quick: bool, seed: 
     settings = (api.read_config(config_file, base=base) if config_file is not None
                 else RunConfig(mission=base))
     checked = api.check_faults(faults if faults else settings.faults, world)
+    if conditions is not None:
+        from aquachat.vehicle.conditions import CONDITIONS
+
+        if conditions not in CONDITIONS:
+            raise api.InputError(f"--conditions: value {conditions!r} is not one of: "
+                                 + ", ".join(CONDITIONS), param="conditions")
+        settings = replace(settings, mission=replace(settings.mission, conditions=conditions))
     return replace(settings, seed=settings.seed if seed is None else seed, faults=checked)
 
 
@@ -161,6 +178,9 @@ def _print_summary(run: MissionRun, run_dir: Path, notes: list[str]) -> None:
         f"({result.real_time_factor:.0f}x real time), {len(result.replans)} replan(s), "
         f"{len(result.events_of('fault_detected'))} fault detection(s)"
     )
+    if result.navigation is not None:
+        nav = ", ".join(f"{rov} {e['position_m']:.3f} m" for rov, e in result.navigation.items())
+        out.print(f"realistic conditions: navigation error RMS (horizontal) {nav}")
     if result.failure:
         out.print(f"[red]failure:[/] {escape(result.failure)}", markup=True)
     for rov, why in result.stranded.items():
@@ -212,11 +232,12 @@ def simulate_cmd(
                      "(default: inspect all cages)."),
     ] = None,
     config_file: ConfigOpt = None,
+    conditions: ConditionsOpt = None,
 ) -> None:
     """Simulate a validated plan: every ROV at once, faults, replanning; write a run folder."""
     with api_errors():
         world = api.load_scenario(scenario)
-        settings = _run_settings(world, config_file, quick, seed, fault)
+        settings = _run_settings(world, config_file, quick, seed, fault, conditions)
         text = api.read_plan_file(plan_file)
         intent = None if instruction is None else api.interpret_instruction(instruction, world)
         report = api.validate(text, world, intent=intent)
@@ -257,6 +278,7 @@ def mission_cmd(
     rounds: RoundsOpt = None,
     operator: OperatorOpt = "terminal",
     replanner: ReplannerOpt = "exact",
+    conditions: ConditionsOpt = None,
 ) -> None:
     """Instruction to inspected nets: interpret, plan (exact, offline; or --approach with
     --llm), validate, simulate, write the run folder, figures and report. Only a valid plan
@@ -276,7 +298,7 @@ def mission_cmd(
         options["client"] = model
     with api_errors():
         world = api.load_scenario(scenario)
-        settings = _run_settings(world, config_file, quick, seed, fault)
+        settings = _run_settings(world, config_file, quick, seed, fault, conditions)
         if instruction is None:
             instruction = settings.instruction or world.instruction or "Inspect all fish nets."
         if objective != "distance":  # the run's own timing (speeds, helix, recharge)

@@ -15,6 +15,7 @@ from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
 
 from aquachat.guidance.rrt import RRTStarParams
 from aquachat.mission.metrics import DEFAULT_BODY_RADIUS_M
+from aquachat.vehicle.conditions import RealisticConditions
 from aquachat.vehicle.sim import CurrentModel
 
 __all__ = [
@@ -115,6 +116,15 @@ class MissionConfig:
     station_slots : int
         Parking slots per docking station (its own point and a ring around it); an ROV that
         finds every slot taken waits at a holding point outside the ring.
+    conditions : {"ideal", "realistic"}
+        ``ideal`` (default): the controller, the detector and the executor read the true state,
+        still water (unless ``current``), the controller's model is the plant. ``realistic``:
+        they read each ROV's navigation estimate (sensors + EKF of ``realistic.sensors``), the
+        water moves (``realistic.water``), the plant is off by up to ``realistic.model_error``
+        (drawn from a child of the run's generator), tilt-safe allocation at
+        ``realistic.tilt_limit``; the true state is the plant's and the metrics' only.
+    realistic : RealisticConditions
+        The settings of ``conditions="realistic"`` (unused when ideal).
     """
 
     dt: float = 0.02
@@ -148,6 +158,8 @@ class MissionConfig:
     min_separation_m: float = 2.0
     separation_margin_m: float = 1.0
     station_slots: int = 7
+    conditions: Literal["ideal", "realistic"] = "ideal"
+    realistic: RealisticConditions = field(default_factory=RealisticConditions)
 
     def __post_init__(self) -> None:
         for name in ("dt", "cruise_speed", "accel", "helix_pitch", "helix_speed", "incapable_speed",
@@ -169,6 +181,10 @@ class MissionConfig:
         if self.detection not in ("detector", "known"):
             raise ValueError(
                 f"MissionConfig.detection = {self.detection!r} must be 'detector' or 'known'"
+            )
+        if self.conditions not in ("ideal", "realistic"):
+            raise ValueError(
+                f"MissionConfig.conditions = {self.conditions!r} must be 'ideal' or 'realistic'"
             )
         if self.battery_capacity_wh is not None and not (
             math.isfinite(self.battery_capacity_wh) and self.battery_capacity_wh > 0

@@ -139,11 +139,13 @@ from aquachat.mission.sequencing import (
     Sequencing,
     estimate_duration,
 )
+from aquachat.mission.telemetry import MotionSensorModel, Telemetry
 from aquachat.planning.controllability import is_capable
 from aquachat.planning.grammar import parse_plan
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.plan import InspectNet, MoveTo, Plan, RovPlan
 from aquachat.planning.validator import validate_plan
+from aquachat.vehicle.navigation import NavigationLane
 from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.physics import Physics, SimulationDivergedError
 from aquachat.vehicle.sim import TrackingTask, VehicleSpec
@@ -238,14 +240,21 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
         self.n = len(scenario.rovs)
         self.thr = ThrusterParams()
         kmats = np.stack([r.K for r in scenario.rovs])
-        self.phys = Physics(self.n, BlueROV2Params(), self.thr, kmats, dt=cfg.dt,
+        self.realistic = cfg.conditions == "realistic"
+        plant, plant_thr = BlueROV2Params(), self.thr
+        if self.realistic:  # the plant differs from the controller's model (one draw per run)
+            r_plant, self.nav_rng, self.water_rng, self.imu_rng = rng.spawn(4)
+            plant, plant_thr = cfg.realistic.plant(r_plant)
+        self.phys = Physics(self.n, plant, plant_thr, kmats, dt=cfg.dt,
                             substeps=cfg.substeps)
         self._init_health(faults)
         self._init_rovs()
         self._init_detection()
+        self._init_navigation()
         self._init_loop()
         self.generation = 0
         self.t = 0.0
+        self.t_now = 0.0
         self.total_estimate = max(
             (estimate_duration(scenario, r.end_pos, r.actions, cfg) for r in self.rovs),
             default=0.0,
@@ -292,7 +301,8 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
                 d = np.array(acts[0].point) - pos
                 if math.hypot(d[0], d[1]) > 1e-6:
                     yaw0 = math.atan2(d[1], d[0])
-            spec = VehicleSpec(HoldTrajectory(tuple(pos), yaw0), K=rv.K)
+            spec = VehicleSpec(HoldTrajectory(tuple(pos), yaw0), K=rv.K,
+                               tilt_limit=cfg.realistic.tilt_limit if self.realistic else None)
             self.tasks.append(TrackingTask(spec, params, self.thr, cfg.dt))
             self.phys.set_pose(i, pos, yaw0)
             self._apply_true_health(i)
@@ -320,6 +330,70 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
                 FaultDetector(dp, cfg.dt * cfg.telemetry_every, thrusters=self.thr)
                 for _ in range(self.n)
             ]
+
+    def _init_navigation(self) -> None:
+        """Realistic conditions: one navigation lane (sensors + EKF on the controller's model)
+        per ROV on its own child generator, the estimate arrays the controller, detector and
+        executor read (``nav_eta``, ``nav_nu``; NED/body), the gust states of the water and the
+        navigation-error sums (estimate - truth, at every recorded step). Ideal: none."""
+        n = self.n
+        self.nav_lanes: list[NavigationLane | None] = [None] * n
+        if not self.realistic:
+            return
+        self.nav_eta = self.phys.eta.copy()
+        self.nav_nu = np.zeros((n, 6))
+        self.nav_nu_prev = np.zeros((n, 6))
+        self.nav_cmd = np.zeros((n, N_THRUSTERS))
+        self.true_nu_prev = np.zeros((n, 6))
+        self.imu = MotionSensorModel()
+        for i in range(n):
+            self._start_lane(i, 0.0)
+        water = self.cfg.realistic.water
+        self.water_gust = water.start_gusts(n, self.water_rng)
+        self.use_water = water.active
+        # per ROV: sum of squared horizontal, depth, yaw, velocity errors; samples
+        self.nav_err_sum = np.zeros((n, 4))
+        self.nav_err_max = np.zeros(n)
+        self.nav_err_count = np.zeros(n, dtype=np.int64)
+
+    @property
+    def believed_eta(self) -> NDArray[np.float64]:
+        """The poses (n, 6), NED, the executor decides on (arrivals, where a stranded ROV
+        holds): the navigation estimate in realistic conditions, else the true state."""
+        return self.nav_eta if self.realistic else self.phys.eta
+
+    def detect_on_estimate(self, i: int, t: float, cmd: NDArray[np.float64], tm: Any,
+                           detector: Any) -> list[Any]:
+        """Realistic conditions: ROV ``i``'s detector update at ``t`` (s) with the ESC
+        telemetry its sensor suite reports (``none``: no telemetry, ``current``: no rpm) and,
+        with ``RealisticConditions.motion_detection``, the motion: velocity and attitude of the
+        navigation estimate, the mean acceleration over the last control step as the IMU
+        measures it (:class:`MotionSensorModel`: the true change of velocity plus
+        accelerometer / gyro noise)."""
+        real = self.cfg.realistic
+        if real.sensors.esc == "none":
+            tm = None
+        elif real.sensors.esc == "current":
+            tm = Telemetry(current_a=tm.current_a, rpm=None)
+        if not real.motion_detection:
+            return [] if tm is None else detector.update(t, cmd, tm)
+        _, acc = self.imu.measure(self.true_nu_prev[i], self.phys.nu[i], self.cfg.dt,
+                                  self.imu_rng)
+        return detector.update(t, cmd, tm, nu=self.nav_nu[i], nu_dot_meas=acc,
+                               eta=self.nav_eta[i])
+
+    def _start_lane(self, i: int, t: float) -> None:
+        """(Re)start ROV ``i``'s navigation at ``t`` (s) from its true pose (the launch point,
+        or the docking station it was parked at: both known positions)."""
+        phys = self.phys
+        self.nav_lanes[i] = NavigationLane(
+            self.cfg.realistic.sensors, self.tasks[i].params, phys.eta[i].copy(),
+            self.nav_rng.spawn(1)[0], K=self.tasks[i].K,
+            thruster_time_constant=self.thr.time_constant_s, t0=t)
+        self.nav_eta[i] = phys.eta[i]
+        self.nav_nu[i] = phys.nu[i]
+        self.nav_nu_prev[i] = phys.nu[i]
+        self.nav_cmd[i] = 0.0
 
     def _init_loop(self) -> None:
         """Buffers of the per-step loop (commands, forces, power, parking, samples)."""
@@ -493,6 +567,7 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
         k = 0
         while True:
             t = k * dt
+            self.t_now = t
             if t >= self.next_fault_t:
                 self.inject_due(t)
             if k > 0:
@@ -511,6 +586,8 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
             if k % rec_every == 0 or ended:
                 self._drain_batteries()
                 self._record(t)
+                if self.realistic:
+                    self._navigation_errors()
                 self.safety_check(t)
             if ended:
                 break
@@ -556,6 +633,8 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
                 self.park_eta[r.i] = phys.eta[r.i]
                 phys.nu[r.i] = 0.0
                 phys.thrust[r.i] = 0.0
+            elif self.realistic and parked[r.i] and not p:
+                self._start_lane(r.i, self.t_now)  # leaves the station: navigation restarts
             parked[r.i] = p
         self.parked_idx = [int(i) for i in np.flatnonzero(parked)]
         self.active = [r for r in self.rovs if not parked[r.i]]
@@ -586,6 +665,9 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
         effectiveness of degraded thrusters."""
         if self.phys.eta is not self._lanes_eta:
             self._build_lanes()  # the plant replaced its state arrays: fresh row views
+        if self.realistic:
+            self._control_on_estimate(t)
+            return
         degraded = self.degraded_est
         for parked, command_into, eta, nu, cmd, dem, ach, scale in self._lanes:
             if parked:
@@ -596,6 +678,59 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
             command_into(eta, nu, t, cmd, dem, ach)
             if degraded:
                 cmd *= scale  # ESC command for the estimated effectiveness
+
+    def _control_on_estimate(self, t: float) -> None:
+        """Realistic conditions: each unparked ROV's sensors sample the true state, its filter
+        gives the estimate, the controller commands on the estimate (and the filter's current
+        as its feed-forward)."""
+        phys = self.phys
+        degraded = self.degraded_est
+        for i, (parked, command_into, _, _, cmd, dem, ach, scale) in enumerate(self._lanes):
+            if parked:
+                cmd[:] = 0.0
+                dem[:] = 0.0
+                ach[:] = 0.0
+                continue
+            lane = self.nav_lanes[i]
+            assert lane is not None
+            est = lane.step(t, phys.eta[i], phys.nu[i], self.nav_cmd[i])
+            self.tasks[i].water_estimate[:] = est.water
+            self.nav_nu_prev[i] = self.nav_nu[i]
+            self.nav_eta[i] = est.eta
+            self.nav_nu[i] = est.nu
+            command_into(self.nav_eta[i], self.nav_nu[i], t, cmd, dem, ach)
+            self.nav_cmd[i] = cmd  # the thrust the controller means to deliver
+            if degraded:
+                cmd *= scale
+
+    def _navigation_errors(self) -> None:
+        """Add this recorded step's estimate - truth errors of the unparked ROVs."""
+        phys = self.phys
+        for i in range(self.n):
+            if self.parked[i]:
+                continue
+            d = self.nav_eta[i] - phys.eta[i]
+            h2 = d[0] * d[0] + d[1] * d[1]
+            yaw = (d[5] + math.pi) % (2.0 * math.pi) - math.pi
+            dv = self.nav_nu[i, :3] - phys.nu[i, :3]
+            self.nav_err_sum[i] += (h2, d[2] * d[2], yaw * yaw, float(dv @ dv))
+            self.nav_err_max[i] = max(self.nav_err_max[i], math.sqrt(h2))
+            self.nav_err_count[i] += 1
+
+    def navigation_summary(self) -> dict[str, Any] | None:
+        """Per ROV, RMS of estimate - truth over the recorded steps it flew: ``position_m``
+        (horizontal), ``depth_m``, ``yaw_rad``, ``velocity_mps`` (body linear), the largest
+        horizontal error ``max_position_m`` and ``samples``; None in ideal conditions."""
+        if not self.realistic:
+            return None
+        out: dict[str, Any] = {}
+        for r in self.rovs:
+            c = int(self.nav_err_count[r.i])
+            rms = np.sqrt(self.nav_err_sum[r.i] / max(c, 1))
+            out[r.id] = {"position_m": float(rms[0]), "depth_m": float(rms[1]),
+                         "yaw_rad": float(rms[2]), "velocity_mps": float(rms[3]),
+                         "max_position_m": float(self.nav_err_max[r.i]), "samples": c}
+        return out
 
     def _build_lanes(self) -> None:
         """Per ROV, in index order: parked flag, bound control method and (6,) row views of
@@ -649,6 +784,11 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
             cur = self.cfg.current
             assert cur is not None
             cur.disturbance_into(phys.eta, self.gust, self.cfg.dt, self.cur_rng, self.tau_d)
+        if self.realistic:
+            self.true_nu_prev[:] = phys.nu
+        if self.realistic and self.use_water:
+            self.cfg.realistic.water.velocity_into(phys.eta, self.water_gust, self.cfg.dt,
+                                                   self.water_rng, phys.water_buffer)
         if self.detect:
             self.prev_cmd[:] = cmd
         if self.degraded_true:
@@ -742,8 +882,10 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
         events = tuple(self.events)
         record = fault_record(self.injected, scenario_faults(self.sc), events, self.cfg.max_time_s,
                               self.plan_end_estimate_s, sim_time, self.warnings)
+        conditions = (self.cfg.realistic.summary() if self.realistic else {"kind": "ideal"})
         return replace(res, metrics=metrics, success=failure is None, failure=failure,
-                       events=events, fault_record=record)
+                       events=events, fault_record=record, conditions=conditions,
+                       navigation=self.navigation_summary())
 
 
 def run_mission(

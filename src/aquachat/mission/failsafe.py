@@ -212,8 +212,9 @@ class Failsafe:
 
     # ------------------------------------------------------------------ mobility
     def position_of(self, i: int) -> NDArray[np.float64]:
-        """ROV ``i``'s actual position, scenario frame, m."""
-        return np.asarray(ned_to_scenario_position(self.phys.eta[i, :3]), dtype=float)
+        """ROV ``i``'s position as the executor knows it (the navigation estimate in realistic
+        conditions, else the true state), scenario frame, m."""
+        return np.asarray(ned_to_scenario_position(self.believed_eta[i, :3]), dtype=float)
 
     def nearest_station(self, pos: NDArray[np.float64]) -> tuple[str, float]:
         """Nearest station to ``pos`` (m) and its 3-D distance, m."""
@@ -256,7 +257,7 @@ class Failsafe:
         r.current_action = None
         r.pending = None
         r.docked = False
-        yaw = float(ned_to_scenario_yaw(self.phys.eta[r.i, 5]))
+        yaw = float(ned_to_scenario_yaw(self.believed_eta[r.i, 5]))
         r.end_pos = pos.copy()
         r.end_yaw = yaw
         # the reference holds where it is: what the others' deconfliction sees of it

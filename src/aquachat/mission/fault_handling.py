@@ -94,6 +94,8 @@ class FaultHandling:
     # the executor's (declared for the type checker; the executor's methods take precedence)
     event: Any
     replan: Any
+    realistic: bool
+    detect_on_estimate: Any
 
     total_estimate: float
 
@@ -150,7 +152,9 @@ class FaultHandling:
         tel_rng = self.tel_rng
         for i, thrust, prev_cmd, true_health, detector in self._tel_lanes:
             tm = measure(thrust, prev_cmd, true_health, tel_rng)
-            for d in detector.update(t, prev_cmd, tm):
+            found = (self.detect_on_estimate(i, t, prev_cmd, tm, detector) if self.realistic
+                     else detector.update(t, prev_cmd, tm))
+            for d in found:
                 if self.known_health[i, d.index] < 1.0 and d.kind == "failed":
                     continue
                 if d.health_estimate < self.est_health[i, d.index] - 1e-9:

@@ -248,6 +248,12 @@ class MissionResult:
     fault_record : dict or None
         The run's ``faults.json`` content (:func:`aquachat.mission.fault_handling.fault_record`):
         every scheduled fault with its detection and the response.
+    conditions : dict or None
+        The operating conditions (``{"kind": "ideal"}`` or the realistic settings:
+        :meth:`aquachat.vehicle.conditions.RealisticConditions.summary`).
+    navigation : dict or None
+        Realistic conditions: per ROV, RMS of navigation estimate - truth (``position_m``,
+        ``depth_m``, ``yaw_rad``, ``velocity_mps``, ``max_position_m``, ``samples``).
     """
 
     scenario: Scenario
@@ -266,6 +272,8 @@ class MissionResult:
     separation: SeparationReport | None = None
     warnings: tuple[str, ...] = ()
     fault_record: Mapping[str, Any] | None = None
+    conditions: Mapping[str, Any] | None = None
+    navigation: Mapping[str, Any] | None = None
 
     @property
     def real_time_factor(self) -> float:
@@ -402,6 +410,9 @@ def mission_summary(result: MissionResult) -> dict[str, Any]:
         doc["faults"] = dict(result.fault_record)
     if result.separation is not None:
         doc.update(result.separation.to_dict())
+    doc["conditions"] = dict(result.conditions) if result.conditions else {"kind": "ideal"}
+    if result.navigation is not None:
+        doc["navigation_error_rms"] = dict(result.navigation)
     rovs = doc.get("rovs")
     merged: dict[str, Any] = {}
     metric_rovs = {}

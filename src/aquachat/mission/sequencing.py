@@ -618,7 +618,7 @@ class Sequencing:
             return
         a = r.current_action
         assert isinstance(a, MoveTo) and r.goal is not None
-        pos = ned_to_scenario_position(self.phys.eta[r.i, :3])
+        pos = ned_to_scenario_position(self.believed_eta[r.i, :3])  # the estimate if realistic
         dist = float(np.linalg.norm(pos - r.goal))
         if dist > self.cfg.arrival_tolerance_m:
             if r.hold_since is None:

@@ -1,0 +1,126 @@
+"""Realistic operating conditions of a simulation: sensors, moving water, model error, tilt safety.
+
+:class:`RealisticConditions` bundles what "realistic" means for the mission executor
+(``aquachat mission --conditions realistic``): the controller's state comes from a navigation
+filter fed by :attr:`sensors`, the water moves (:attr:`water`, relative-velocity dynamics), the
+plant's parameters differ from the controller's model by up to :attr:`model_error` (drawn by
+:meth:`RealisticConditions.plant` from a passed generator) and the allocation is tilt-safe
+(:attr:`tilt_limit`). The defaults are those of the realistic control benchmark
+(:mod:`aquachat.bench.control`: :data:`REALISTIC_WATER`, ±30 %, the sensor suite's defaults,
+0.45 rad).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from aquachat.vehicle.current import WaterCurrent
+from aquachat.vehicle.params import BlueROV2Params
+from aquachat.vehicle.sensors import SensorSuite
+from aquachat.vehicle.thrusters import ThrusterParams
+
+__all__ = ["CONDITIONS", "REALISTIC_WATER", "RealisticConditions"]
+
+CONDITIONS: tuple[str, ...] = ("ideal", "realistic")
+"""Names of the operating conditions: ``ideal`` (true state, still water, exact model) and
+``realistic`` (:class:`RealisticConditions`)."""
+
+REALISTIC_WATER = WaterCurrent(
+    velocity=(0.3 * math.cos(math.radians(30.0)), 0.3 * math.sin(math.radians(30.0)), 0.0),
+    profile="power",
+    seabed_depth_m=30.0,
+    gust_std=0.05,
+    gust_time_constant=10.0,
+)
+"""0.3 m/s at the surface towards 30 deg north of east, 1/7 power law to a 30 m seabed, Gauss-Markov
+gusts of 0.05 m/s over 10 s (the realistic control benchmark's water)."""
+
+
+@dataclass(frozen=True)
+class RealisticConditions:
+    """What a realistic run changes (see the module docstring).
+
+    Attributes
+    ----------
+    sensors : SensorSuite
+        Sensors of every vehicle: the suite's defaults (USBL 0.05 m at 1 Hz, DVL 0.01 m/s at
+        5 Hz, depth, IMU + compass) with ESC telemetry ``"rpm+current"``, the telemetry the
+        ideal mission's detector reads (``"none"`` = the stock Basic ESC: then only
+        ``motion_detection`` can find a fault).
+    water : WaterCurrent
+        The current, m/s (default :data:`REALISTIC_WATER`).
+    model_error : float
+        Relative error bound of every plant parameter against the controller's model, in
+        [0, 1) (0.3 = ±30 %).
+    tilt_limit : float or None
+        Tilt-safe allocation limit, rad (None: off).
+    motion_detection : bool
+        Also feed the fault detector's motion path (navigation estimate + IMU acceleration).
+        Off by default: on ``paper-final`` with the quick helices it declared 12-23 healthy
+        thrusters degraded or failed per run under the ±30 % plant and the current (on the
+        estimate and on the true state alike), and the replans that followed failed the
+        mission.
+    """
+
+    sensors: SensorSuite = field(default_factory=lambda: SensorSuite(esc="rpm+current"))
+    water: WaterCurrent = REALISTIC_WATER
+    model_error: float = 0.3
+    tilt_limit: float | None = 0.45
+    motion_detection: bool = False
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.model_error, int | float) and 0.0 <= self.model_error < 1.0):
+            raise ValueError(
+                f"RealisticConditions.model_error = {self.model_error!r} is outside [0, 1)"
+            )
+        if self.tilt_limit is not None and not (
+            isinstance(self.tilt_limit, int | float) and 0.0 < self.tilt_limit < math.pi / 2
+        ):
+            raise ValueError(
+                f"RealisticConditions.tilt_limit = {self.tilt_limit!r} must be in (0, pi/2)"
+            )
+
+    def plant(
+        self,
+        rng: np.random.Generator,
+        model: BlueROV2Params | None = None,
+        thrusters: ThrusterParams | None = None,
+    ) -> tuple[BlueROV2Params, ThrusterParams]:
+        """The plant: the controller's ``model`` and ``thrusters`` (defaults nominal), each
+        parameter off by up to :attr:`model_error`, drawn from ``rng`` (vehicle, then
+        thrusters)."""
+        base = model or BlueROV2Params()
+        thr = thrusters or ThrusterParams()
+        return base.perturbed(rng, self.model_error), thr.perturbed(rng, self.model_error)
+
+    def summary(self) -> dict[str, object]:
+        """JSON-ready description (``summary.json``'s ``conditions``)."""
+        from dataclasses import asdict
+
+        w = self.water
+        s = self.sensors
+        return {
+            "kind": "realistic",
+            "model_error_fraction": self.model_error,
+            "tilt_limit_rad": self.tilt_limit,
+            "water": {
+                "surface_velocity_mps": list(w.velocity),
+                "speed_mps": w.speed,
+                "profile": w.profile,
+                "seabed_depth_m": w.seabed_depth_m,
+                "gust_std_mps": w.gust_std,
+                "gust_time_constant_s": w.gust_time_constant,
+            },
+            "sensors": {
+                "position_fix": asdict(s.position) if s.position else None,
+                "dvl": asdict(s.dvl) if s.dvl else None,
+                "depth": asdict(s.depth) if s.depth else None,
+                "attitude": asdict(s.attitude) if s.attitude else None,
+                "esc": s.esc,
+            },
+            "motion_detection": self.motion_detection,
+            "controller": "nominal model on the navigation EKF's estimate",
+        }
