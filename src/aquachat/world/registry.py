@@ -35,7 +35,7 @@ BUILTIN_SCENARIO_IDS: tuple[str, ...] = (
 
 #: Further built-in worlds, beyond the paper's (3-4 ROVs, 7+ cages; the interpreter's paraphrase
 #: corpus runs on them). Resolvable like the CASES.md ids, but not listed among them.
-FARM_SCENARIO_IDS: tuple[str, ...] = ("farm-w7", "farm-w9")
+FARM_SCENARIO_IDS: tuple[str, ...] = ("farm-w7", "farm-w9", "farm-6x20")
 
 #: Every id :func:`builtin_scenario` and :func:`resolve_scenario` accept.
 KNOWN_SCENARIO_IDS: tuple[str, ...] = BUILTIN_SCENARIO_IDS + FARM_SCENARIO_IDS
