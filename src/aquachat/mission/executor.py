@@ -219,6 +219,8 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
         recorder: Any,
         progress: ProgressCallback | None,
     ) -> None:
+        if cfg.conditions == "realistic" and cfg.realistic.transit_speed is not None:
+            cfg = replace(cfg, cruise_speed=min(cfg.cruise_speed, cfg.realistic.transit_speed))
         self.sc = scenario
         self.plan = plan
         self.intent = intent

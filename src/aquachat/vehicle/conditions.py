@@ -57,6 +57,13 @@ class RealisticConditions:
         [0, 1) (0.3 = ±30 %).
     tilt_limit : float or None
         Tilt-safe allocation limit, rad (None: off).
+    transit_speed : float or None
+        Cruise speed of ``move_to`` paths in these conditions, m/s (the mission uses the
+        smaller of it and ``MissionConfig.cruise_speed``; None: the config's). 0.25 by default:
+        the paper's K ties pitch to surge (M = 0.072 X), so under the tilt-safe allocation a
+        BlueROV2 cannot make 0.5 m/s through a 0.3 m/s current; its reference ran up to 10 m
+        ahead on a 26 m transit of ``paper-final`` and the wound-up controller tilted it past
+        the limit (0.25 m/s: 2 m, caught up at the end).
     motion_detection : bool
         Also feed the fault detector's motion path (navigation estimate + IMU acceleration).
         Off by default: on ``paper-final`` with the quick helices it declared 12-23 healthy
@@ -69,12 +76,19 @@ class RealisticConditions:
     water: WaterCurrent = REALISTIC_WATER
     model_error: float = 0.3
     tilt_limit: float | None = 0.45
+    transit_speed: float | None = 0.25
     motion_detection: bool = False
 
     def __post_init__(self) -> None:
         if not (isinstance(self.model_error, int | float) and 0.0 <= self.model_error < 1.0):
             raise ValueError(
                 f"RealisticConditions.model_error = {self.model_error!r} is outside [0, 1)"
+            )
+        if self.transit_speed is not None and not (
+            isinstance(self.transit_speed, int | float) and 0.0 < self.transit_speed < 10.0
+        ):
+            raise ValueError(
+                f"RealisticConditions.transit_speed = {self.transit_speed!r} must be in (0, 10)"
             )
         if self.tilt_limit is not None and not (
             isinstance(self.tilt_limit, int | float) and 0.0 < self.tilt_limit < math.pi / 2
@@ -121,6 +135,7 @@ class RealisticConditions:
                 "attitude": asdict(s.attitude) if s.attitude else None,
                 "esc": s.esc,
             },
+            "transit_speed_mps": self.transit_speed,
             "motion_detection": self.motion_detection,
             "controller": "nominal model on the navigation EKF's estimate",
         }
