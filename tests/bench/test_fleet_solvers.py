@@ -72,3 +72,12 @@ def test_compare_rows_on_a_paper_world() -> None:
         # fewest dockings first, then distance: ours is proven optimal on this world
         assert (by["ours"].dockings, by["ours"].total_m) <= (by[s].dockings,
                                                               by[s].total_m + 1e-6)
+
+
+def test_ortools_makespan_tours_are_valid_and_not_below_ours() -> None:
+    inst = _tiny()
+    rows = {r.solver: r for r in compare(inst, 0.3, solvers=("ours", "ortools"),
+                                          objective="makespan")}
+    assert rows["ours"].optimal and rows["ours"].valid and rows["ortools"].valid
+    assert (rows["ours"].dockings, rows["ours"].makespan_s) <= (
+        rows["ortools"].dockings, rows["ortools"].makespan_s * (1 + 1e-9))

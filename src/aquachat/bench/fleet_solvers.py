@@ -56,6 +56,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from aquachat.planning.exact.instances import random_instance
+from aquachat.planning.exact.objective import ObjectiveModel, objective_model
 from aquachat.planning.exact.planner import ExactResult, _assemble, memory_plan, plan_exact
 from aquachat.planning.exact.problem import Problem, RovSpec
 from aquachat.planning.exact.routes import (
@@ -221,8 +222,11 @@ def _leg_mm(L: LegMatrix, ka: str, ia: int, kb: str, ib: int, dock: int) -> int:
 # OR-Tools routing
 
 
-def _ortools_arcs(L: LegMatrix, n: int, ns: int, copies: int) -> list[list[int]]:
-    """Arc costs (mm) over OR-Tools nodes: cages, starts, the sink, reload copies."""
+def _ortools_arcs(L: LegMatrix, n: int, ns: int, copies: int,
+                  dock: int | None = None) -> list[list[int]]:
+    """Arc costs (mm) over OR-Tools nodes: cages, starts, the sink, reload copies; a leg into
+    a docking costs ``dock`` more (default :attr:`LegMatrix.dock_penalty_mm`)."""
+    dock = L.dock_penalty_mm if dock is None else dock
     nv = len(L.rovs)
     sink = n + nv
     reload_station = [s for s in range(ns) for _ in range(copies)]
@@ -246,13 +250,41 @@ def _ortools_arcs(L: LegMatrix, n: int, ns: int, copies: int) -> list[list[int]]
                 continue
             if ka == "dock" and kb == "dock":
                 continue
-            arcs[a][b] = _leg_mm(L, ka, ia, kb, ib, L.dock_penalty_mm)
+            arcs[a][b] = _leg_mm(L, ka, ia, kb, ib, dock)
     return arcs
 
 
-def solve_ortools(P: Problem, L: LegMatrix, budget_s: float) -> Tours | None:
+def _ortools_times(P: Problem, L: LegMatrix, pure: list[list[int]], n: int, nv: int,
+                   model: ObjectiveModel) -> tuple[list[list[int]], int]:
+    """Arc durations (ms) of the makespan model (the helix of a cage and the recharge of a
+    docking counted on the arcs leaving them) and an upper bound of any plan's makespan."""
+    t = model.timing
+    v = t.cruise_speed
+    sink = n + nv
+    size = len(pure)
+    times = [[0] * size for _ in range(size)]
+    longest = 0.0
+    for a in range(size):
+        service = model.helix_s[a] if a < n else (t.recharge_time_s if a > sink else 0.0)
+        for b in range(size):
+            mm = pure[a][b]
+            if mm >= _FORBIDDEN_MM:
+                times[a][b] = 10**12
+                continue
+            leg = mm / 1000.0 / v + v / t.accel if mm > 0 else 0.0
+            longest = max(longest, leg)
+            times[a][b] = int(round(1000.0 * (service + leg)))
+    upper = 1000.0 * (math.fsum(model.helix_s) + (2 * n + nv) * (longest + t.recharge_time_s))
+    return times, int(upper) + 1
+
+
+def solve_ortools(P: Problem, L: LegMatrix, budget_s: float,
+                  makespan: ObjectiveModel | None = None) -> Tours | None:
     """Tours from OR-Tools routing (guided local search from path-cheapest-arc) within
-    ``budget_s`` s; None when it finds no solution."""
+    ``budget_s`` s; None when it finds no solution. With ``makespan`` (a makespan
+    :class:`~aquachat.planning.exact.objective.ObjectiveModel`), a time dimension of its
+    timing model whose global span (the makespan) costs more per ms than any plan's length,
+    below the dockings."""
     from ortools.constraint_solver import pywrapcp, routing_enums_pb2
 
     n, ns, nv = P.n_cages, P.n_stations, len(L.rovs)
@@ -261,6 +293,12 @@ def solve_ortools(P: Problem, L: LegMatrix, budget_s: float) -> Tours | None:
     kc = L.charge
     copies = max(1, math.ceil(n / max(kc, 1)))
     arcs = _ortools_arcs(L, n, ns, copies)
+    times: list[list[int]] | None = None
+    if makespan is not None:
+        pure = _ortools_arcs(L, n, ns, copies, dock=0)
+        times, upper_ms = _ortools_times(P, L, pure, n, nv, makespan)
+        dock = L.dock_penalty_mm * (upper_ms + 1)
+        arcs = _ortools_arcs(L, n, ns, copies, dock=dock)
     sink = n + nv
     size = len(arcs)
     manager = pywrapcp.RoutingIndexManager(size, nv, [n + v for v in range(nv)], [sink] * nv)
@@ -276,6 +314,14 @@ def solve_ortools(P: Problem, L: LegMatrix, budget_s: float) -> Tours | None:
         return 1 if node < n else (-kc if node > sink else 0)
 
     routing.AddDimension(routing.RegisterUnaryTransitCallback(demand), kc, kc, False, "charge")
+    if times is not None:
+        durations = times
+
+        def duration(i: int, j: int) -> int:
+            return durations[manager.IndexToNode(i)][manager.IndexToNode(j)]
+
+        routing.AddDimension(routing.RegisterTransitCallback(duration), 0, 10**15, True, "time")
+        routing.GetDimensionOrDie("time").SetGlobalSpanCostCoefficient(L.dock_penalty_mm)
     charge = routing.GetDimensionOrDie("charge")
     for node in range(size):
         if node > sink:
@@ -454,6 +500,8 @@ class SolverRow:
         Ids.
     total_m, makespan_m : float
         Total travel and the largest per-ROV travel of the scored plan (m; nan: no plan).
+    makespan_s : float
+        Mission completion time of the plan in the default timing model (s; nan: no plan).
     dockings : int
         Intermediate dockings of the fleet (-1: no plan).
     wall_s, cpu_s : float
@@ -476,6 +524,7 @@ class SolverRow:
     valid: bool
     optimal: bool = False
     note: str = ""
+    makespan_s: float = math.nan
 
 
 def _dockings(res: ExactResult) -> int:
@@ -492,17 +541,24 @@ def _row(inst: FleetInstance, solver: str, res: ExactResult | None, wall: float,
         return SolverRow(inst.id, solver, math.nan, math.nan, -1, wall, cpu, False, False, note)
     valid = validate_plan(res.plan, inst.scenario, inst.intent).valid
     return SolverRow(inst.id, solver, res.total_distance_m, res.makespan_m, _dockings(res),
-                     wall, cpu, valid, optimal, note)
+                     wall, cpu, valid, optimal, note, res.makespan_s)
 
 
 def compare(inst: FleetInstance, budget_s: float, seed: int = 0,
-            solvers: Sequence[str] = SOLVERS) -> list[SolverRow]:
-    """Every solver of ``solvers`` on one instance at a wall budget of ``budget_s`` s."""
+            solvers: Sequence[str] = SOLVERS, objective: str = "distance") -> list[SolverRow]:
+    """Every solver of ``solvers`` on one instance at a wall budget of ``budget_s`` s.
+
+    ``objective="makespan"``: ours minimises the makespan of the default timing model
+    (after the dockings), OR-Tools the global span of the same model's time dimension; PyVRP
+    has no min-max objective and keeps the distance objective (its row is a reference)."""
+    if objective not in ("distance", "makespan"):
+        raise ValueError(f"objective = {objective!r}: distance or makespan")
     rows = []
     for solver in solvers:
         t0, c0 = time.perf_counter(), time.process_time()
         if solver == "ours":
-            res = plan_exact(inst.scenario, inst.intent, time_limit_s=budget_s)
+            res = plan_exact(inst.scenario, inst.intent, time_limit_s=budget_s,
+                             objective=objective)
             wall, cpu = time.perf_counter() - t0, time.process_time() - c0
             rows.append(_row(inst, solver, res, wall, cpu, res.method, res.optimal))
             continue
@@ -513,7 +569,8 @@ def compare(inst: FleetInstance, budget_s: float, seed: int = 0,
         L = leg_matrix(P)
         t0, c0 = time.perf_counter(), time.process_time()
         if solver == "ortools":
-            tours = solve_ortools(P, L, budget_s)
+            model = objective_model(P, "makespan") if objective == "makespan" else None
+            tours = solve_ortools(P, L, budget_s, model)
         elif solver == "pyvrp":
             tours = solve_pyvrp(P, L, budget_s, seed)
         else:
