@@ -460,6 +460,10 @@ class MissionRun:
     replan_results : tuple of PlanResult
         One per call of the language-model replanner (``replanner="mas"``), in order, valid or
         not (calls, tokens, notes, ``exchanges``); empty for the exact replanner.
+    startup_s : float
+        Wall seconds of the kernel warm-up before the timed loop
+        (:func:`aquachat.mission.warmup.warm_up_kernels`: numba compilation on a first run, cache
+        loading after; 0 when the process had warmed up already). Not in ``real_time_factor``.
     """
 
     result: MissionResult
@@ -469,6 +473,7 @@ class MissionRun:
     recorded_to: Path | None = None
     _tape: _Tape = field(default_factory=_Tape, repr=False)
     replan_results: tuple[PlanResult, ...] = ()
+    startup_s: float = 0.0
 
     @property
     def replan_transcript(self) -> tuple[dict[str, Any], ...]:
@@ -511,7 +516,7 @@ class MissionRun:
         """The ``summary.json`` content of the run (without the recorder's bookkeeping)."""
         from aquachat.mission import mission_summary
 
-        return mission_summary(self.result)
+        return {**mission_summary(self.result), "startup_s": self.startup_s}
 
     def save(self, folder: str | os.PathLike[str], *, figures: bool = True) -> SavedRun:
         """Write the run folder: scenario.yaml, plan.json, config.yaml, events.jsonl, Parquet
@@ -721,7 +726,9 @@ def _fly(world: Scenario, flown: Plan, run_config: RunConfig,
     import numpy as np
 
     from aquachat.mission import MissionError, PlanRefused, mission_summary, run_mission
+    from aquachat.mission.warmup import warm_up_kernels
 
+    startup_s = warm_up_kernels(run_config.mission)
     llm_replanner = None
     if run_config.replanner == "mas":
         from aquachat.approaches.mas import LLMReplanner
@@ -748,10 +755,10 @@ def _fly(world: Scenario, flown: Plan, run_config: RunConfig,
             live.abort(err)
         raise
     if live is not None:
-        live.close(mission_summary(result))
+        live.close({**mission_summary(result), "startup_s": startup_s})
     return MissionRun(result, world, flown, run_config, out, tape,
                       replan_results=() if llm_replanner is None
-                      else tuple(llm_replanner.results))
+                      else tuple(llm_replanner.results), startup_s=startup_s)
 
 
 def rerun(
@@ -821,7 +828,8 @@ def rerun(
 
 # ------------------------------------------------------------------------------------ configs
 VOLATILE_SUMMARY_KEYS: frozenset[str] = frozenset(
-    {"started_utc", "updated_utc", "finished_utc", "wall_time_s", "real_time_factor"}
+    {"started_utc", "updated_utc", "finished_utc", "wall_time_s", "real_time_factor",
+     "startup_s"}
 )
 """``summary.json`` keys that hold wall-clock times: the only ones a rerun may change."""
 
