@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-__all__ = ["app", "cases", "control", "experiments", "interpret", "planner", "run"]
+__all__ = ["app", "cases", "control", "experiments", "fleet", "interpret", "planner", "run"]
 
 app = typer.Typer(no_args_is_help=True)
 
@@ -218,6 +218,38 @@ def planner(
                       f"{r['lower_bound']:.3f}", f"{100 * float(r['gap']):.2f}",  # type: ignore[arg-type]
                       f"{r['time_s']:.3f}", "yes" if r["optimal"] else "no", str(r["method"]))
     Console(highlight=False, soft_wrap=True).print(table)
+
+
+@app.command("fleet")
+def fleet(
+    rovs: Annotated[str, typer.Option("--rovs", help="Fleet sizes, comma-separated.")] = "2,6,20",
+    json_out: Annotated[bool, typer.Option("--json", help="Print one JSON record per fleet "
+                        "size: rovs, realtime_factor, compile_s, wall_s, sim_s, success, ...")
+                        ] = False,
+    quick: Annotated[bool, typer.Option("--quick", help="Shortened helices (5x less simulated "
+                                        "time).")] = False,
+    compile_: Annotated[bool, typer.Option("--compile/--no-compile", help="Measure the compile "
+                        "time in two fresh interpreters (cold cache vs warm).")] = True,
+) -> None:
+    """Mission speed with N ROVs (one cage each) flown with the exact plan: real-time factor
+    of the warm timed loop, compile time measured apart."""
+    from aquachat.bench.fleet import fleet_records
+
+    try:
+        sizes = [int(s) for s in rovs.split(",") if s.strip()]
+    except ValueError:
+        raise typer.BadParameter(f"--rovs {rovs!r}: give integers, e.g. 2,6,20") from None
+    if not sizes or min(sizes) < 1:
+        raise typer.BadParameter(f"--rovs {rovs!r}: give fleet sizes >= 1")
+    rows = fleet_records(sizes, quick=quick, measure_compile=compile_)
+    if json_out:
+        typer.echo("[\n" + ",\n".join(json.dumps(r) for r in rows) + "\n]")
+        return
+    for r in rows:
+        comp = "n/a" if r["compile_s"] is None else f"{r['compile_s']:.1f}"
+        typer.echo(f"{r['rovs']:>3} ROVs  {r['realtime_factor']:7.1f}x real time  sim "
+                   f"{r['sim_s']:.0f} s  wall {r['wall_s']:.2f} s  compile {comp} s  "
+                   f"success {r['success']}  min separation {r['min_separation_m']}")
 
 
 @app.command("interpret")
