@@ -1,10 +1,12 @@
 """``aquachat bench fleet``: mission speed with N ROVs, warm and compiled (issue 14).
 
-For each fleet size N, :func:`fleet_scenario` builds a farm of N cages (one inspection per ROV,
-so the simulated work per vehicle is the same for every N) on a square grid of ``spacing`` m,
-the N ROVs in a row ``spacing / 2`` m south of the first cage row (at least 4 m apart), and
-``ceil(N / 2)`` docking stations further south. The exact planner plans "inspect all", the
-executor flies it, and :func:`fleet_record` reports the executor's timed loop: simulated
+For each fleet size N, :func:`fleet_scenario` builds a farm of N cages on a square grid of
+``spacing`` m, the N ROVs in a row ``spacing / 2`` m south of the first cage row (at least 4 m
+apart), and ``ceil(N / 2)`` docking stations further south. :func:`fleet_intent` gives every ROV
+one cage (left to right), so every vehicle works and the simulated work per vehicle is the same
+for every N (an "inspect all" plan of least distance leaves most of a large fleet docked). The
+exact planner plans it (route, direction, standoff point and final station), the executor flies
+it, and :func:`fleet_record` reports the executor's timed loop: simulated
 seconds, wall seconds and their ratio, the real-time factor.
 
 Compilation is kept out of those figures: the process warms the kernels up first
@@ -29,11 +31,11 @@ import numpy as np
 from aquachat.mission.config import MissionConfig
 from aquachat.mission.warmup import warm_up_kernels
 from aquachat.planning.exact import plan_exact
-from aquachat.planning.intent import MissionIntent
+from aquachat.planning.intent import Assignment, MissionIntent
 from aquachat.world.models import Scenario
 
-__all__ = ["DEFAULT_FLEET_SIZES", "fleet_record", "fleet_records", "fleet_scenario",
-           "measure_compile_s"]
+__all__ = ["DEFAULT_FLEET_SIZES", "fleet_intent", "fleet_record", "fleet_records",
+           "fleet_scenario", "measure_compile_s"]
 
 #: The fleet sizes of the issue's targets.
 DEFAULT_FLEET_SIZES: tuple[int, ...] = (2, 6, 20)
@@ -78,6 +80,16 @@ def fleet_scenario(n_rovs: int, *, spacing: float = 20.0, row_gap: float = 4.0) 
                                     "docking_stations": stations, "rovs": rovs})
 
 
+def fleet_intent(world: Scenario) -> MissionIntent:
+    """Every cage, one per ROV: ROVs from west to east get the cages in column order (x, then
+    y); exclusive assignments, so no ROV idles while another inspects several."""
+    rovs = sorted(world.rovs, key=lambda r: (r.position[0], r.id))
+    cages = sorted(world.cages, key=lambda c: (c.x, c.y, c.id))
+    pairs = tuple(Assignment(rov=r.id, cages=(c.id,)) for r, c in zip(rovs, cages, strict=False))
+    return MissionIntent(cages=tuple(c.id for c in world.cages), assignments=pairs,
+                         text="Each ROV inspects one cage.")
+
+
 def measure_compile_s(timeout_s: float = 600.0) -> float:
     """Seconds a first run after install spends compiling the mission kernels (s).
 
@@ -117,24 +129,27 @@ def fleet_record(n_rovs: int, *, config: MissionConfig | None = None, seed: int 
     -------
     dict
         ``{"rovs", "cages", "realtime_factor", "compile_s", "startup_s", "wall_s", "sim_s",
-        "plan_s", "success", "failure", "min_separation_m"}`` (seconds; ``wall_s`` is the
-        executor's timed loop, ``startup_s`` this process's warm-up, 0 once warm).
+        "plan_s", "rovs_inspecting", "success", "failure", "min_separation_m"}`` (seconds;
+        ``wall_s`` is the executor's timed loop, ``startup_s`` this process's warm-up, 0 once
+        warm).
     """
     from aquachat.mission.executor import run_mission
 
     cfg = config or MissionConfig()
     startup_s = warm_up_kernels(cfg)
     world = fleet_scenario(n_rovs)
-    intent = MissionIntent.inspect_all(world)
+    intent = fleet_intent(world)
     planned = plan_exact(world, intent, time_limit_s=time_limit_s)
     result = run_mission(world, planned.plan, intent=intent, rng=np.random.default_rng(seed),
                          config=cfg)
     sep = result.separation.to_dict() if result.separation is not None else {}
+    busy = sum(1 for o in result.rovs.values() if o.cages_inspected)
     return {"rovs": n_rovs, "cages": len(world.cages),
             "realtime_factor": float(result.real_time_factor),
             "compile_s": None if compile_s is None else float(compile_s),
             "startup_s": float(startup_s), "wall_s": float(result.wall_time_s),
             "sim_s": float(result.sim_time_s), "plan_s": float(planned.wall_time_s),
+            "rovs_inspecting": busy,
             "success": bool(result.success), "failure": result.failure,
             "min_separation_m": sep.get("min_separation_m")}
 
