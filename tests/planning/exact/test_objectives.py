@@ -197,3 +197,18 @@ def test_api_and_cli_objective() -> None:
     got = CliRunner().invoke(app, ["plan", "Inspect all fish nets", "--objective", "makespan"])
     assert got.exit_code == 0, got.output
     assert "makespan 2429" in got.output
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_heuristic_mode_balances_the_makespan(seed: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    from aquachat.planning.exact import planner
+
+    monkeypatch.setattr(planner, "EXACT_MAX_SEQUENCES", 0)
+    sc = random_instance(np.random.default_rng(seed), 3, 9, 2, battery_range=(60.0, 100.0))
+    by_distance = plan_exact(sc)
+    by_time = plan_exact(sc, objective="makespan")
+    assert by_time.method == "heuristic" and not by_time.optimal
+    assert validate_plan(by_time.plan, sc).valid
+    assert _docks(by_time.plan) == _docks(by_distance.plan)
+    assert by_time.makespan_s <= by_distance.makespan_s * (1 + 1e-9)
+    assert by_time.objective_lower_bound <= by_time.objective_value

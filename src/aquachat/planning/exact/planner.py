@@ -33,6 +33,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 
+from aquachat.planning.exact.balance import balance_makespan
 from aquachat.planning.exact.bounds import assignment_bound
 from aquachat.planning.exact.heuristic import Heuristic
 from aquachat.planning.exact.objective import (
@@ -405,6 +406,9 @@ def _solve(P: Problem, clock: Clock,
     routes = heur.run()
     nodes += heur.moves
     budget.stop("time limit", heur.stopped_in)
+    if obj is not None and obj.uses_max:  # the distance plan, then the makespan balanced
+        share = clock.at_share(0.7)
+        routes = balance_makespan(P, routes, obj, stop=lambda: clock.now() > share)
     budget.timed("heuristic", t0)
     t0 = time.perf_counter()
     lower = assignment_bound(P, clock.deadline, now=clock.now)

@@ -1,0 +1,106 @@
+"""Makespan balancing for the heuristic mode (issue 14, item 1): move cages off the ROV that
+finishes last while that lowers the makespan.
+
+The heuristic and scale modes build plans by distance; with ``objective="makespan"`` the
+heuristic mode then runs :func:`balance_makespan`: repeatedly, for the ROV whose route value
+(the makespan model of :mod:`~aquachat.planning.exact.objective`) is the largest, every one of
+its cages, and every run of consecutive cages as long as a charge (so that a docking can move
+with its cages when every ROV's charges are full), is tried at every position of every other
+ROV that may inspect them (each route
+keeping its final station, so station capacity holds; docking patterns by the docking dynamic
+programme, angles refined, battery checked); the move that lowers the larger of the two
+routes' values the most is made when it lowers the makespan and does not add a docking. It
+stops when no move helps, after ``max_moves`` moves, or when ``stop()`` returns True. Every
+route stays a valid route of the planner, so the plan stays valid.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+from aquachat.planning.exact.objective import ObjectiveModel
+from aquachat.planning.exact.patterns import docking_dp, order_ok
+from aquachat.planning.exact.problem import Problem, RovSpec
+from aquachat.planning.exact.routes import SolvedRoute, empty_route, refine_stops
+
+__all__ = ["balance_makespan"]
+
+
+def _cages(rt: SolvedRoute) -> list[int]:
+    return [st.cage for st in rt.stops if st.cage is not None]
+
+
+def _docks(rt: SolvedRoute) -> int:
+    return sum(1 for st in rt.stops if st.cage is None)
+
+
+def _value(model: ObjectiveModel, rv: RovSpec, rt: SolvedRoute) -> float:
+    if rt.final is None:
+        return 0.0
+    return model.route_value(rv, rt.length, _cages(rt), _docks(rt), len(rt.stops) + 1)
+
+
+def _route(P: Problem, rv: RovSpec, seq: Sequence[int], final: int) -> SolvedRoute | None:
+    """The planner's route of ``seq`` ending at ``final`` (None: no valid one)."""
+    if not seq:
+        return empty_route(P, rv, final)
+    if rv.ordered and not order_ok(seq, rv.ordered):
+        return None
+    bounds, patterns = docking_dp(P, rv, seq)
+    if not math.isfinite(bounds[final]):
+        return None
+    return refine_stops(P, rv, patterns[final], final)
+
+
+def _final(P: Problem, rv: RovSpec, rt: SolvedRoute) -> int | None:
+    """The station a route ends at (its start station when it stays)."""
+    return rt.final if rt.final is not None else rv.at_station
+
+
+def balance_makespan(P: Problem, routes: list[SolvedRoute], model: ObjectiveModel,
+                     stop: Callable[[], bool] | None = None,
+                     max_moves: int = 1000) -> list[SolvedRoute]:
+    """Routes with a makespan no larger than ``routes``' (module docstring)."""
+    routes = list(routes)
+    values = [_value(model, rv, rt) for rv, rt in zip(P.rovs, routes, strict=True)]
+    for _ in range(max_moves):
+        if stop is not None and stop():
+            break
+        crit = max(range(len(routes)), key=lambda i: values[i])
+        span = values[crit]
+        rv_c = P.rovs[crit]
+        seq_c = _cages(routes[crit])
+        f_c = _final(P, rv_c, routes[crit])
+        if not seq_c or f_c is None or rv_c.required:
+            break
+        best: tuple[float, int, SolvedRoute, SolvedRoute] | None = None
+        runs = sorted({1, min(max(rv_c.charge_inspections, 1), len(seq_c))})
+        for size, pos in ((b, p) for b in runs for p in range(len(seq_c) - b + 1)):
+            block = seq_c[pos:pos + size]
+            left = _route(P, rv_c, seq_c[:pos] + seq_c[pos + size:], f_c)
+            if left is None:
+                continue
+            v_left = _value(model, rv_c, left)
+            for o, rv_o in enumerate(P.rovs):
+                f_o = _final(P, rv_o, routes[o])
+                if (o == crit or f_o is None or not rv_o.inspects or rv_o.exclusive
+                        or not set(block) <= rv_o.allowed):
+                    continue
+                seq_o = _cages(routes[o])
+                docks_before = _docks(routes[crit]) + _docks(routes[o])
+                for ins in range(len(seq_o) + 1):
+                    if stop is not None and stop():
+                        return routes
+                    moved = _route(P, rv_o, [*seq_o[:ins], *block, *seq_o[ins:]], f_o)
+                    if moved is None or _docks(left) + _docks(moved) > docks_before:
+                        continue
+                    worst = max(v_left, _value(model, rv_o, moved))
+                    if worst < span * (1 - 1e-9) and (best is None or worst < best[0]):
+                        best = (worst, o, left, moved)
+        if best is None:
+            break
+        _, o, left, moved = best
+        routes[crit], routes[o] = left, moved
+        values[crit], values[o] = _value(model, rv_c, left), _value(model, P.rovs[o], moved)
+    return routes
