@@ -26,7 +26,8 @@ from aquachat.planning.plan import InspectNet
 from aquachat.planning.validator import validate_plan
 
 KEYS_TYPES = {"rovs": int, "cages": int, "realtime_factor": float, "startup_s": float,
-              "wall_s": float, "sim_s": float, "plan_s": float, "rovs_inspecting": int,
+              "wall_s": float, "cpu_s": float, "sim_s": float, "plan_s": float,
+              "rovs_inspecting": int,
               "success": bool}
 
 

@@ -23,6 +23,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -128,10 +129,11 @@ def fleet_record(n_rovs: int, *, config: MissionConfig | None = None, seed: int 
     Returns
     -------
     dict
-        ``{"rovs", "cages", "realtime_factor", "compile_s", "startup_s", "wall_s", "sim_s",
-        "plan_s", "rovs_inspecting", "success", "failure", "min_separation_m"}`` (seconds;
-        ``wall_s`` is the executor's timed loop, ``startup_s`` this process's warm-up, 0 once
-        warm).
+        ``{"rovs", "cages", "realtime_factor", "compile_s", "startup_s", "wall_s", "cpu_s",
+        "sim_s", "plan_s", "rovs_inspecting", "success", "failure", "min_separation_m"}`` (seconds;
+        ``wall_s`` is the executor's timed loop, ``cpu_s`` this process's CPU time over the
+        whole ``run_mission`` call (a figure less moved by other load on a shared machine),
+        ``startup_s`` this process's warm-up, 0 once warm).
     """
     from aquachat.mission.executor import run_mission
 
@@ -140,14 +142,17 @@ def fleet_record(n_rovs: int, *, config: MissionConfig | None = None, seed: int 
     world = fleet_scenario(n_rovs)
     intent = fleet_intent(world)
     planned = plan_exact(world, intent, time_limit_s=time_limit_s)
+    cpu0 = time.process_time()
     result = run_mission(world, planned.plan, intent=intent, rng=np.random.default_rng(seed),
                          config=cfg)
+    cpu_s = time.process_time() - cpu0
     sep = result.separation.to_dict() if result.separation is not None else {}
     busy = sum(1 for o in result.rovs.values() if o.cages_inspected)
     return {"rovs": n_rovs, "cages": len(world.cages),
             "realtime_factor": float(result.real_time_factor),
             "compile_s": None if compile_s is None else float(compile_s),
             "startup_s": float(startup_s), "wall_s": float(result.wall_time_s),
+            "cpu_s": float(cpu_s),
             "sim_s": float(result.sim_time_s), "plan_s": float(planned.wall_time_s),
             "rovs_inspecting": busy,
             "success": bool(result.success), "failure": result.failure,

@@ -246,10 +246,11 @@ def fleet(
         typer.echo("[\n" + ",\n".join(json.dumps(r) for r in rows) + "\n]")
         return
     for r in rows:
-        comp = "n/a" if r["compile_s"] is None else f"{r['compile_s']:.1f}"
+        comp = "n/a" if r["compile_s"] is None else f"{r['compile_s']:.1f} s"
+        sep = "n/a" if r["min_separation_m"] is None else f"{r['min_separation_m']:.2f} m"
         typer.echo(f"{r['rovs']:>3} ROVs  {r['realtime_factor']:7.1f}x real time  sim "
-                   f"{r['sim_s']:.0f} s  wall {r['wall_s']:.2f} s  compile {comp} s  "
-                   f"success {r['success']}  min separation {r['min_separation_m']}")
+                   f"{r['sim_s']:.0f} s  wall {r['wall_s']:.2f} s  cpu {r['cpu_s']:.2f} s  "
+                   f"compile {comp}  success {r['success']}  min separation {sep}")
 
 
 @app.command("interpret")
