@@ -15,6 +15,7 @@ __all__ = [
     "BUILTIN_SCENARIO_IDS",
     "DEFAULT_SCENARIO_ID",
     "FARM_SCENARIO_IDS",
+    "FLEET_SCENARIO_IDS",
     "KNOWN_SCENARIO_IDS",
     "ScenarioInfo",
     "builtin_scenario",
@@ -35,10 +36,14 @@ BUILTIN_SCENARIO_IDS: tuple[str, ...] = (
 
 #: Further built-in worlds, beyond the paper's (3-4 ROVs, 7+ cages; the interpreter's paraphrase
 #: corpus runs on them). Resolvable like the CASES.md ids, but not listed among them.
-FARM_SCENARIO_IDS: tuple[str, ...] = ("farm-w7", "farm-w9", "farm-6x20")
+FARM_SCENARIO_IDS: tuple[str, ...] = ("farm-w7", "farm-w9")
+
+#: Fleet-scale built-in worlds (issue 14: many ROVs, dozens of cages); not in the corpus.
+FLEET_SCENARIO_IDS: tuple[str, ...] = ("farm-6x20",)
 
 #: Every id :func:`builtin_scenario` and :func:`resolve_scenario` accept.
-KNOWN_SCENARIO_IDS: tuple[str, ...] = BUILTIN_SCENARIO_IDS + FARM_SCENARIO_IDS
+KNOWN_SCENARIO_IDS: tuple[str, ...] = (BUILTIN_SCENARIO_IDS + FARM_SCENARIO_IDS
+                                       + FLEET_SCENARIO_IDS)
 
 #: The paper's world, used when no scenario is given.
 DEFAULT_SCENARIO_ID = "paper-w0"
