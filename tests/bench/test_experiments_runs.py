@@ -180,3 +180,23 @@ def test_ray_executor_gives_the_rows_of_the_pool(tmp_path):
     ray_rows = run_sweep(jobs, tmp_path / "ray", executor="ray", workers=1)
     assert ray_rows.ran == len(jobs) and not ray_rows.crashed
     assert _stable(ray_rows.rows) == _stable(pool.rows)
+
+
+def test_live_local_model_sweep_over_http(tmp_path, llama_server_spec):
+    """`bench run paper-prompts-v1` against the bundled Gemma 3 270M behind a real llama server
+    on loopback (CLP and HAP, one round, 48-token replies to keep two cores quick): every call
+    made over HTTP is recorded with its tokens, the short replies are judged (not crashed on),
+    and a 270M model's cut plan is not counted as a success."""
+    res = CliRunner().invoke(app, ["bench", "run", "paper-prompts-v1", "--approach", "clp,hap",
+                                   "--llm", llama_server_spec, "--runs", "1", "--cases",
+                                   "prompt-1", "--rounds", "1", "--repair", "0",
+                                   "--max-tokens", "48", "--executor", "serial", "--out",
+                                   str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    rows = {r["approach"]: r for r in read_rows(tmp_path / ROWS_FILE)}
+    assert sorted(rows) == ["clp", "hap"]
+    for row in rows.values():
+        assert row["error"] is None and row["llm"] == llama_server_spec, row
+        assert row["calls"] >= 1 and not row["psr"] and not row["exesr"], row
+        kept = read_transcript(tmp_path / row["transcript"])
+        assert len(kept) == row["calls"] and all(k["reply"] is not None for k in kept)
