@@ -65,14 +65,10 @@ def random_instance(
     -------
     Scenario
     """
-    for name, v in (("n_rovs", n_rovs), ("n_cages", n_cages), ("n_stations", n_stations)):
-        if int(v) != v or v < 1:
-            raise ValueError(f"{name} = {v!r}: must be an integer >= 1")
+    _check_sizes(n_rovs, n_cages, n_stations, battery_range)
     if not spacing >= 8.0:
         raise ValueError(f"spacing = {spacing!r} m: must be >= 8 m so nets do not overlap")
     lo, hi = battery_range
-    if not 0.0 <= lo <= hi <= 100.0:
-        raise ValueError(f"battery_range = {battery_range!r}: must satisfy 0 <= lo <= hi <= 100")
     side = math.ceil(math.sqrt(n_cages))
     cells = rng.permutation(side * side)[:n_cages]
     jitter = (spacing - 8.0) / 2.0
@@ -133,14 +129,10 @@ def scale_instance(
     -------
     Scenario
     """
-    for name, v in (("n_rovs", n_rovs), ("n_cages", n_cages), ("n_stations", n_stations)):
-        if int(v) != v or v < 1:
-            raise ValueError(f"{name} = {v!r}: must be an integer >= 1")
+    _check_sizes(n_rovs, n_cages, n_stations, battery_range)
     if not spacing >= 16.0:
         raise ValueError(f"spacing = {spacing!r} m: must be >= 16 m (nets, standoffs, lane)")
     lo, hi = battery_range
-    if not 0.0 <= lo <= hi <= 100.0:
-        raise ValueError(f"battery_range = {battery_range!r}: must satisfy 0 <= lo <= hi <= 100")
     side = math.ceil(math.sqrt(n_cages))
     rows = math.ceil(n_cages / side)
     cages = [{"id": f"cage_{i + 1}", "x": float(spacing * (i % side)),
@@ -165,3 +157,14 @@ def scale_instance(
     ]
     return Scenario.model_validate(
         {"id": instance_id, "cages": cages, "docking_stations": stations, "rovs": rovs})
+
+
+def _check_sizes(n_rovs: int, n_cages: int, n_stations: int,
+                 battery_range: tuple[float, float]) -> None:
+    """Refuse sizes below 1 (or not integers) and a battery range outside 0..100 %."""
+    for name, v in (("n_rovs", n_rovs), ("n_cages", n_cages), ("n_stations", n_stations)):
+        if int(v) != v or v < 1:
+            raise ValueError(f"{name} = {v!r}: must be an integer >= 1")
+    lo, hi = battery_range
+    if not 0.0 <= lo <= hi <= 100.0:
+        raise ValueError(f"battery_range = {battery_range!r}: must satisfy 0 <= lo <= hi <= 100")
