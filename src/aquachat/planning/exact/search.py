@@ -32,6 +32,10 @@ TIE_RTOL = 1e-9
 CHECK_EVERY = 4096
 
 _Split = tuple[tuple[frozenset[int], int], ...]  # per ROV: (cage subset, final station)
+#: ``(rov index, subset, final station, certified distance bound m) -> part bound``.
+_PartLower = Callable[[int, frozenset[int], int, float], float]
+#: ``(split, routes) -> (value, tie-break)``.
+_Score = Callable[[_Split, list[SolvedRoute]], tuple[float, float]]
 
 
 class TooLarge(Exception):
@@ -236,66 +240,52 @@ class ExactSearch:
     def run(self) -> tuple[list[SolvedRoute], float] | None:
         """Best plan's routes (one per ROV) and the lower bound (m; with another
         :attr:`objective`, in its unit); None: no feasible split found (infeasible when
-        :attr:`complete`)."""
+        :attr:`complete`).
+
+        Total distance: the work splits in order of their distance bound, ties in total
+        (1e-9 relative) to the smaller longest route. Makespan or energy: the splits in order
+        of their objective bound; per part the least-distance route (the least value for its
+        shape, :mod:`~aquachat.planning.exact.objective`); ties in value to the smaller total
+        distance. Both by :meth:`_branch_and_bound`."""
         self.build_tables()
         combos = self.combos()
-        if self.objective is not None:
-            return self._run_objective(combos)
-        best: list[SolvedRoute] | None = None
-        best_tot, best_mk = math.inf, math.inf
-        lower = math.inf
-        for bound, choice in combos:
-            if bound > best_tot * (1 + TIE_RTOL) + 1e-12:
-                break
-            if self.clock.over():
-                self.complete = False
-                self.timed_out = True
-                lower = min(lower, bound)
-                break
-            parts = []
-            lb = 0.0
-            feasible = True
-            for ri, (subset, f) in enumerate(choice):
-                rt, plb = self.solve_part(ri, subset, f)
-                lb += plb
-                if rt is None:
-                    feasible = False
-                parts.append(rt)
-            lower = min(lower, lb)
-            if not feasible:
-                continue
-            tot = math.fsum(p.length for p in parts)
-            mk = max(p.length for p in parts)
-            if tot < best_tot * (1 - TIE_RTOL) or (tot <= best_tot * (1 + TIE_RTOL)
-                                                    and mk < best_mk):
-                best, best_tot, best_mk = parts, tot, mk
-        if best is None:
-            return None
-        return best, min(lower, best_tot)
-
-    def _route_value(self, ri: int, subset: frozenset[int], rt: SolvedRoute) -> float:
-        """Value of a solved part under :attr:`objective`."""
-        assert self.objective is not None
-        if rt.final is None:
-            return 0.0
-        docks = sum(1 for st in rt.stops if st.cage is None)
-        return self.objective.route_value(self.P.rovs[ri], rt.length, sorted(subset), docks,
-                                          len(rt.stops) + 1)
-
-    def _run_objective(self, combos: list[tuple[float, _Split]]
-                       ) -> tuple[list[SolvedRoute], float] | None:
-        """:meth:`run` for a makespan or energy :attr:`objective`: the work splits in order of
-        their objective bound; per part the least-distance route (the least value for its
-        shape, :mod:`~aquachat.planning.exact.objective`); ties in value (1e-9 relative) go to
-        the smaller total distance."""
         obj = self.objective
-        assert obj is not None
-        P = self.P
+        if obj is None:
+            return self._branch_and_bound(combos, _distance_part_lower, _add_up,
+                                          _distance_score)
         self.distance_lower = min(
             (math.fsum(self.table[ri][sub][f] for ri, (sub, f) in enumerate(ch))
              for _, ch in combos), default=math.inf)
+        return self._branch_and_bound(combos, self._objective_part_lower, obj.aggregate,
+                                      self._objective_score)
+
+    def _branch_and_bound(self, combos: list[tuple[float, _Split]], part_lower: _PartLower,
+                          combine: Callable[[list[float]], float], score: _Score
+                          ) -> tuple[list[SolvedRoute], float] | None:
+        """The one branch-and-bound loop over the sorted work splits ``combos``.
+
+        Parameters
+        ----------
+        combos : list of (bound, split)
+            Work splits sorted by their bound (the unit of the objective).
+        part_lower : callable
+            ``(rov index, subset, final station, certified distance bound m) -> bound`` of one
+            part in the objective's unit.
+        combine : callable
+            The fleet's bound from the parts' bounds (sum, or max for the makespan).
+        score : callable
+            ``(split, routes) -> (value, tie-break)`` of a feasible split; the least value
+            wins, a tie within 1e-9 relative goes to the smaller tie-break.
+
+        Returns
+        -------
+        (routes, lower bound) or None
+            None when no split is feasible; the bound is the least over the splits of their
+            certified bound (solved) or their split bound (cut off by the time limit), and no
+            more than the best value.
+        """
         best: list[SolvedRoute] | None = None
-        best_val, best_tot = math.inf, math.inf
+        best_val, best_tie = math.inf, math.inf
         lower = math.inf
         for bound, choice in combos:
             if bound > best_val * (1 + TIE_RTOL) + 1e-12:
@@ -306,26 +296,63 @@ class ExactSearch:
                 lower = min(lower, bound)
                 break
             parts: list[SolvedRoute] = []
-            part_lbs = []
-            feasible = True
+            part_lbs: list[float] = []
             for ri, (subset, f) in enumerate(choice):
                 rt, plb = self.solve_part(ri, subset, f)
-                part_lbs.append(obj.part_bound(P, P.rovs[ri], sorted(subset), f, plb)
-                                if math.isfinite(plb) else math.inf)
-                if rt is None:
-                    feasible = False
-                else:
+                part_lbs.append(part_lower(ri, subset, f, plb))
+                if rt is not None:
                     parts.append(rt)
-            lower = min(lower, obj.aggregate(part_lbs))
-            if not feasible:
+            lower = min(lower, combine(part_lbs))
+            if len(parts) < len(choice):  # some part has no valid route
                 continue
-            val = obj.aggregate(self._route_value(ri, sub, rt)
-                                for ri, ((sub, _), rt) in enumerate(zip(choice, parts,
-                                                                         strict=True)))
-            tot = math.fsum(p.length for p in parts)
+            val, tie = score(choice, parts)
             if val < best_val * (1 - TIE_RTOL) or (val <= best_val * (1 + TIE_RTOL)
-                                                    and tot < best_tot):
-                best, best_val, best_tot = parts, val, tot
+                                                    and tie < best_tie):
+                best, best_val, best_tie = parts, val, tie
         if best is None:
             return None
         return best, min(lower, best_val)
+
+    def _route_value(self, ri: int, subset: frozenset[int], rt: SolvedRoute) -> float:
+        """Value of a solved part under :attr:`objective`."""
+        assert self.objective is not None
+        if rt.final is None:
+            return 0.0
+        docks = sum(1 for st in rt.stops if st.cage is None)
+        return self.objective.route_value(self.P.rovs[ri], rt.length, sorted(subset), docks,
+                                          len(rt.stops) + 1)
+
+    def _objective_part_lower(self, ri: int, subset: frozenset[int], f: int,
+                              plb: float) -> float:
+        """Bound of one part in :attr:`objective`'s unit from its distance bound ``plb``
+        (m)."""
+        assert self.objective is not None
+        if not math.isfinite(plb):
+            return math.inf
+        return self.objective.part_bound(self.P, self.P.rovs[ri], sorted(subset), f, plb)
+
+    def _objective_score(self, choice: _Split,
+                         parts: list[SolvedRoute]) -> tuple[float, float]:
+        """(value under :attr:`objective`, total distance m) of a feasible split."""
+        assert self.objective is not None
+        val = self.objective.aggregate(self._route_value(ri, sub, rt) for ri, ((sub, _), rt)
+                                       in enumerate(zip(choice, parts, strict=True)))
+        return val, math.fsum(p.length for p in parts)
+
+
+def _add_up(values: list[float]) -> float:
+    """Sum of ``values`` added left to right (the distance bound's summation)."""
+    total = 0.0
+    for v in values:
+        total += v
+    return total
+
+
+def _distance_part_lower(ri: int, subset: frozenset[int], f: int, plb: float) -> float:
+    """A part's distance bound (m) is its certified bound."""
+    return plb
+
+
+def _distance_score(choice: _Split, parts: list[SolvedRoute]) -> tuple[float, float]:
+    """(total distance, longest route) of a feasible split (m)."""
+    return math.fsum(p.length for p in parts), max(p.length for p in parts)
