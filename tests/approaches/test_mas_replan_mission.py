@@ -10,34 +10,14 @@ import json
 import pytest
 from scripted_llm import ACCEPT, ScriptedClient
 
+from _worlds import tiny_world  # tests/ is on sys.path (tests/conftest.py)
 from aquachat import api
 from aquachat.llm.transcript import append_record
 from aquachat.mission.config import MissionConfig, RunConfig
 from aquachat.planning.exact import plan_exact
-from aquachat.world import Scenario
 
 #: A proposal that parses but breaks the rules: nothing inspected, no ROV docks.
 EMPTY_PLAN = json.dumps({"ROV1": {"Plan": []}, "ROV2": {"Plan": []}})
-
-
-def tiny_world() -> Scenario:
-    """Two small cages (net 0 .. -2.5 m), two stations, two healthy ROVs (the executor tests'
-    world, tests/mission/worlds.py)."""
-    return Scenario.model_validate({
-        "id": "tiny-two-cages",
-        "cages": [
-            {"id": "cage_1", "x": 0.0, "y": 0.0, "net_bottom": -2.5},
-            {"id": "cage_2", "x": 12.0, "y": 0.0, "net_bottom": -2.5},
-        ],
-        "docking_stations": [
-            {"id": "docking_station_1", "x": 6.0, "y": 7.0},
-            {"id": "docking_station_2", "x": 6.0, "y": -7.0},
-        ],
-        "rovs": [
-            {"id": "ROV1", "position": [-6.0, 0.0, -1.0], "battery": 100},
-            {"id": "ROV2", "position": [18.0, 0.0, -1.0], "battery": 100},
-        ],
-    })
 
 
 def fly(client: ScriptedClient, out=None) -> api.MissionRun:  # noqa: ANN001

@@ -1,26 +1,8 @@
-"""Small worlds shared by the mission tests (imported directly: tests/mission is on sys.path)."""
+"""Small worlds of the mission tests (imported directly: tests/mission is on sys.path); the
+definitions live in ``tests/_worlds.py``, shared with the other test folders."""
 
 from __future__ import annotations
 
-from aquachat.world import Scenario
+from _worlds import tiny_world
 
 __all__ = ["tiny_world"]
-
-
-def tiny_world() -> Scenario:
-    """Two small cages (net 0 .. -2.5 m), two stations, two healthy ROVs."""
-    return Scenario.model_validate({
-        "id": "tiny-two-cages",
-        "cages": [
-            {"id": "cage_1", "x": 0.0, "y": 0.0, "net_bottom": -2.5},
-            {"id": "cage_2", "x": 12.0, "y": 0.0, "net_bottom": -2.5},
-        ],
-        "docking_stations": [
-            {"id": "docking_station_1", "x": 6.0, "y": 7.0},
-            {"id": "docking_station_2", "x": 6.0, "y": -7.0},
-        ],
-        "rovs": [
-            {"id": "ROV1", "position": [-6.0, 0.0, -1.0], "battery": 100},
-            {"id": "ROV2", "position": [18.0, 0.0, -1.0], "battery": 100},
-        ],
-    })
