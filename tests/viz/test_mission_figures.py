@@ -17,6 +17,7 @@ from matplotlib.patches import Circle
 from plotly.offline import get_plotlyjs
 from synthetic_runs import PNG_MAGIC, ROUTE, SCENARIO, make_run  # tests/viz on sys.path
 
+from aquachat._input import MIB, input_size_limit
 from aquachat.guidance.rrt import Path as RRTPath
 from aquachat.mission.records import read_run
 from aquachat.viz.mission import (
@@ -160,9 +161,11 @@ def test_html_is_offline_and_small(run_dir: Path, written: dict[str, Path]) -> N
 
 def test_html_size_of_a_long_mission_is_bounded(tmp_path: Path) -> None:
     # 2500 s at 50 Hz = 125 000 rows per ROV: the page must not grow with the mission length
-    rec = read_run(make_run(tmp_path / "long", n=125_000, path_events=False,
-                            chunk_rows=125_000))
-    text = trajectories_html(rec)
+    # (one 30 MiB part: over the default 4 MiB input limit, so the limit is raised to read it)
+    with input_size_limit(64 * MIB):
+        rec = read_run(make_run(tmp_path / "long", n=125_000, path_events=False,
+                                chunk_rows=125_000))
+        text = trajectories_html(rec)
     assert len(text.encode()) < 5_000_000
     assert len(text) - len(get_plotlyjs()) < 300_000
 

@@ -28,17 +28,29 @@ Layout
                          faults ("complete": false, every fault "pending") and at close() from
                          the summary's "faults" entry ("complete": true); always atomically
 
+Reading
+-------
+:func:`read_run` reads every file through :mod:`aquachat._input` (regular files within the
+input size limit, strict JSON and YAML). Parquet parts too: each must be a regular file within
+the limit when the folder is read, its bytes are read boundedly when its series is read
+(:meth:`RunRecord.timeseries`), and the decoded size its footer declares may be at most
+:data:`MAX_PARQUET_EXPANSION` times the limit. Records of older versions (without the
+navigation columns) read as before.
+
 A run that is killed keeps scenario.yaml, plan.json, config.yaml, every event written so far (a
 torn last line is skipped by the reader), every complete part, and a provisional summary.json.
 
 Time-series columns
 -------------------
 :data:`COLUMN_SCHEMA` documents every standard column (name -> dtype, unit, meaning);
-:data:`DEFAULT_COLUMNS` is the standard set. Positions and angles are in the scenario frame
-(x east, y north, z up; yaw counter-clockwise from +x), body velocities in the body frame of the
-dynamics (:mod:`aquachat.vehicle.frames`). A recorder may use other columns (float64 unless the
-schema or the ``columns`` mapping says otherwise). Column metadata (unit, description) is stored
-in each Parquet field's metadata.
+:data:`DEFAULT_COLUMNS` is the standard set. A run in realistic conditions (its ``config.yaml``
+says ``mission: {conditions: realistic}``) adds :data:`NAVIGATION_COLUMNS`: the navigation
+estimate the controller flew on (``nav_x`` ... ``nav_r``) and its error, estimate - truth
+(``nav_err_x`` ... ``nav_err_r``), NaN while the ROV is parked (:func:`run_columns`).
+Positions and angles are in the scenario frame (x east, y north, z up; yaw counter-clockwise
+from +x), body velocities in the body frame of the dynamics (:mod:`aquachat.vehicle.frames`).
+A recorder may use other columns (float64 unless the schema or the ``columns`` mapping says
+otherwise). Column metadata (unit, description) is stored in each Parquet field's metadata.
 
 Every element of JSON files is strict JSON: NaN and infinities are written as ``null``.
 """
@@ -48,6 +60,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import stat
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -68,6 +81,7 @@ from aquachat._input import (
     load_json_file,
     load_json_strict,
     load_yaml_file,
+    max_input_bytes,
     read_bytes_bounded,
 )
 from aquachat.planning.grammar import parse_plan
@@ -79,11 +93,16 @@ __all__ = [
     "COLUMN_SCHEMA",
     "DEFAULT_COLUMNS",
     "DTYPES",
+    "MAX_PARQUET_EXPANSION",
+    "NAVIGATION_COLUMNS",
+    "NAVIGATION_SCHEMA",
     "REQUIRED_SUMMARY_KEYS",
     "ColumnInfo",
     "RunRecord",
     "RunRecorder",
+    "read_parquet_part",
     "read_run",
+    "run_columns",
     "to_json_value",
 ]
 
@@ -153,11 +172,70 @@ def _schema() -> dict[str, ColumnInfo]:
     return s
 
 
+_NAV_QUANTITIES: tuple[tuple[str, str, str], ...] = (
+    ("x", "m", "position x, scenario frame (east)"),
+    ("y", "m", "position y, scenario frame (north)"),
+    ("z", "m", "position z, scenario frame (up)"),
+    ("roll", "rad", "roll angle"),
+    ("pitch", "rad", "pitch angle"),
+    ("yaw", "rad", "scenario yaw"),
+    ("u", "m/s", "surge velocity, body frame"),
+    ("v", "m/s", "sway velocity, body frame"),
+    ("w", "m/s", "heave velocity, body frame (down positive)"),
+    ("p", "rad/s", "roll rate, body frame"),
+    ("q", "rad/s", "pitch rate, body frame"),
+    ("r", "rad/s", "yaw rate, body frame (NED sense)"),
+)
+
+
+def _navigation_schema() -> dict[str, ColumnInfo]:
+    s: dict[str, ColumnInfo] = {}
+    parked = "; NaN while the ROV is parked (no navigation runs)"
+    for name, unit, what in _NAV_QUANTITIES:
+        s[f"nav_{name}"] = ColumnInfo(
+            "float64", unit, f"navigation estimate: {what} (what the controller used){parked}")
+    for name, unit, what in _NAV_QUANTITIES:
+        wrapped = " wrapped to [-pi, pi)" if unit == "rad" else ""
+        s[f"nav_err_{name}"] = ColumnInfo(
+            "float64", unit, f"estimate error nav_{name} - {name}{wrapped} ({what}){parked}")
+    return s
+
+
 COLUMN_SCHEMA: dict[str, ColumnInfo] = _schema()
-"""Standard time-series columns: name -> :class:`ColumnInfo`."""
+"""Standard time-series columns (every run): name -> :class:`ColumnInfo`."""
 
 DEFAULT_COLUMNS: tuple[str, ...] = tuple(COLUMN_SCHEMA)
 """The standard column set, in order."""
+
+NAVIGATION_SCHEMA: dict[str, ColumnInfo] = _navigation_schema()
+"""The navigation columns of a run in realistic conditions: name -> :class:`ColumnInfo`."""
+
+NAVIGATION_COLUMNS: tuple[str, ...] = tuple(NAVIGATION_SCHEMA)
+"""The columns a run in realistic conditions adds after :data:`DEFAULT_COLUMNS`: the
+navigation estimate ``nav_<q>`` and its error ``nav_err_<q>`` (estimate - truth) for
+q = x, y, z, roll, pitch, yaw, u, v, w, p, q, r."""
+
+MAX_PARQUET_EXPANSION: int = 16
+"""A Parquet part may declare at most this many times the input size limit of decoded data
+(our parts decode to about 1.5 times their size; a small file that claims gigabytes is
+refused before it is decoded)."""
+
+
+_DOCUMENTED: dict[str, ColumnInfo] = {**COLUMN_SCHEMA, **NAVIGATION_SCHEMA}
+
+
+def _column_info(name: str) -> ColumnInfo | None:
+    """The documented column ``name`` (standard or navigation), or None."""
+    return _DOCUMENTED.get(name)
+
+
+def run_columns(run_config: Mapping[str, Any] | None) -> tuple[str, ...]:
+    """The time-series columns of a run with this ``config.yaml`` document
+    (:meth:`aquachat.mission.config.RunConfig.to_dict`): :data:`DEFAULT_COLUMNS`, plus
+    :data:`NAVIGATION_COLUMNS` when ``mission.conditions`` is ``"realistic"``."""
+    mission = None if run_config is None else run_config.get("mission")
+    realistic = isinstance(mission, Mapping) and mission.get("conditions") == "realistic"
+    return DEFAULT_COLUMNS + NAVIGATION_COLUMNS if realistic else DEFAULT_COLUMNS
 
 REQUIRED_SUMMARY_KEYS: tuple[str, ...] = ("success", "rovs", "min_clearance_m", "sim_time_s")
 """Keys ``close()`` requires in the summary (``wall_time_s`` is added by the recorder); each
@@ -170,6 +248,7 @@ _PLAN = "plan.json"
 _CONFIG = "config.yaml"
 _FAULTS = "faults.json"
 _TS = "timeseries"
+_PART_WHAT = "time-series part"
 
 
 def to_json_value(obj: Any) -> Any:
@@ -224,16 +303,17 @@ def _utc_now() -> str:
     return datetime.now(UTC).isoformat(timespec="seconds")
 
 
-def _column_dtypes(columns: Sequence[str] | Mapping[str, str] | None) -> dict[str, str]:
+def _column_dtypes(columns: Sequence[str] | Mapping[str, str] | None,
+                   run_config: Mapping[str, Any] | None = None) -> dict[str, str]:
     if columns is None:
-        return {c: COLUMN_SCHEMA[c].dtype for c in DEFAULT_COLUMNS}
+        return {c: _DOCUMENTED[c].dtype for c in run_columns(run_config)}
     if isinstance(columns, Mapping):
         out = {str(k): str(v) for k, v in columns.items()}
     else:
         names = [str(c) for c in columns]
         if len(set(names)) != len(names):
             raise ValueError(f"columns repeat a name: {names}")
-        out = {c: (COLUMN_SCHEMA[c].dtype if c in COLUMN_SCHEMA else "float64") for c in names}
+        out = {c: getattr(_column_info(c), "dtype", "float64") for c in names}
     if not out:
         raise ValueError("columns must name at least one column")
     for name, dt in out.items():
@@ -257,7 +337,9 @@ class RunRecorder:
         The plan as run (a :class:`~aquachat.planning.plan.Plan` is written in the paper's
         JSON form; a mapping is written as given).
     columns : sequence of names, mapping name -> dtype, or None
-        Time-series columns every :meth:`append` must give (default :data:`DEFAULT_COLUMNS`).
+        Time-series columns every :meth:`append` must give (default :func:`run_columns` of
+        ``run_config``: :data:`DEFAULT_COLUMNS`, plus :data:`NAVIGATION_COLUMNS` for a run in
+        realistic conditions).
     chunk_rows : int
         Rows per Parquet part (>= 1).
     durable : bool
@@ -293,7 +375,7 @@ class RunRecorder:
         self.scenario = scenario
         self.chunk_rows = int(chunk_rows)
         self.durable = bool(durable)
-        self.columns = _column_dtypes(columns)
+        self.columns = _column_dtypes(columns, run_config)
         self._arrow_schema = pa.schema(
             [pa.field(c, DTYPES[d], metadata=self._field_meta(c)) for c, d in self.columns.items()]
         )
@@ -329,7 +411,7 @@ class RunRecorder:
     # ------------------------------------------------------------------ helpers
     @staticmethod
     def _field_meta(name: str) -> dict[bytes, bytes] | None:
-        info = COLUMN_SCHEMA.get(name)
+        info = _column_info(name)
         if info is None:
             return None
         return {b"unit": info.unit.encode(), b"description": info.description.encode()}
@@ -693,10 +775,18 @@ class RunRecord:
     def timeseries(self, rov: str) -> dict[str, NDArray[Any]]:
         """All rows of one ROV: column name -> array (float64/int64/bool; strings as object).
 
+        Each part is read boundedly (:func:`read_parquet_part`: a regular file within the input
+        size limit, declaring at most :data:`MAX_PARQUET_EXPANSION` times the limit decoded).
+        Realistic runs have the :data:`NAVIGATION_COLUMNS` too; older and ideal records only
+        the columns they were written with.
+
         Raises
         ------
         KeyError
             When the ROV has no time series.
+        ValueError
+            When a part is not a regular file, is over the size limit, declares too much decoded
+            data, is not a Parquet file, or the parts' columns differ (naming the file).
         """
         parts = self.parts(rov)
         if not parts:
@@ -704,15 +794,106 @@ class RunRecord:
                 f"no time series for ROV {rov!r} in {str(self.run_dir)!r} "
                 f"(have: {', '.join(self.rov_ids) or 'none'})"
             )
-        table = pa.concat_tables([pq.read_table(p) for p in parts])
+        tables = [read_parquet_part(p) for p in parts]
+        try:
+            table = pa.concat_tables(tables)
+        except pa.ArrowInvalid as err:
+            raise ValueError(f"time series of {rov} in {str(self.run_dir)!r}: the parts' "
+                             f"columns differ: {err}") from None
         out: dict[str, NDArray[Any]] = {}
         for name in table.column_names:
             col = table.column(name)
-            if pa.types.is_string(col.type):
-                out[name] = np.array(col.to_pylist(), dtype=object)
+            if pa.types.is_dictionary(col.type) or pa.types.is_string(col.type):
+                out[name] = _string_values(col)
             else:
                 out[name] = col.to_numpy()
         return out
+
+
+def read_parquet_part(path: str | os.PathLike[str], *,
+                      max_bytes: int | None = None) -> pa.Table:
+    """One Parquet part of a run folder, read boundedly.
+
+    The file's bytes are read with :func:`aquachat._input.read_bytes_bounded` (a regular file,
+    at most the input size limit: ``--max-input-mb``, ``$AQUACHAT_MAX_INPUT_MB``, 4 MiB); the
+    decoded size its row groups declare must be at most :data:`MAX_PARQUET_EXPANSION` times
+    that limit; then it is decoded from memory.
+
+    Parameters
+    ----------
+    path : path
+        The part (``timeseries/<ROV>/part-NNNNN.parquet``).
+    max_bytes : int, optional
+        Size limit, bytes (default: :func:`aquachat._input.max_input_bytes`).
+
+    Raises
+    ------
+    ValueError
+        ``cannot read time-series part <path>: <why>`` naming the size and the limit (or the
+        kind of file, or what is wrong with the Parquet data).
+    """
+    source = os.fspath(path)
+    try:
+        limit = max_input_bytes(max_bytes)
+        data = read_bytes_bounded(path, what=_PART_WHAT, max_bytes=limit)
+    except InputRejected as err:
+        raise ValueError(str(err)) from None
+    try:
+        meta = pq.ParquetFile(pa.BufferReader(data)).metadata
+        declared = _declared_decoded_bytes(meta)
+        if declared > MAX_PARQUET_EXPANSION * limit:
+            raise ValueError(
+                f"cannot read {_PART_WHAT} {source}: it declares {declared:,} bytes of decoded "
+                f"data ({meta.num_rows:,} rows), over {MAX_PARQUET_EXPANSION} x the input size "
+                f"limit of {limit:,} bytes; raise it with --max-input-mb or "
+                "$AQUACHAT_MAX_INPUT_MB")
+        strings = [f.name for f in meta.schema.to_arrow_schema()
+                   if pa.types.is_string(f.type) or pa.types.is_large_string(f.type)]
+        # strings stay dictionary-encoded: a repeated value is decoded once, not once a row
+        return pq.ParquetFile(pa.BufferReader(data), read_dictionary=strings).read()
+    except (pa.ArrowException, OSError) as err:
+        raise ValueError(f"cannot read {_PART_WHAT} {source}: not a readable Parquet file: "
+                         f"{err}") from None
+
+
+def _declared_decoded_bytes(meta: pq.FileMetaData) -> int:
+    """The decoded size a Parquet footer declares, bytes: per column chunk its uncompressed
+    size, and at least 8 bytes a row (a number, or a reference to a string of the
+    dictionary)."""
+    total = 0
+    for k in range(meta.num_row_groups):
+        group = meta.row_group(k)
+        for j in range(group.num_columns):
+            total += max(group.column(j).total_uncompressed_size, 8 * group.num_rows)
+    return total
+
+
+def _string_values(col: pa.ChunkedArray) -> NDArray[Any]:
+    """A string column (dictionary-encoded or plain) as an object array of str (None for a
+    null); a dictionary's values are decoded once and shared."""
+    pieces: list[NDArray[Any]] = []
+    for chunk in col.chunks:
+        if pa.types.is_dictionary(chunk.type):
+            values = np.array([*chunk.dictionary.to_pylist(), None], dtype=object)
+            idx = chunk.indices.fill_null(len(values) - 1)  # a null: the None at the end
+            pieces.append(values[idx.to_numpy(zero_copy_only=False).astype(np.int64)])
+        else:
+            pieces.append(np.array(chunk.to_pylist(), dtype=object))
+    return np.concatenate(pieces) if pieces else np.array([], dtype=object)
+
+
+def _check_parts(record: RunRecord) -> None:
+    """Refuse a folder with a part that is not a regular file or is over the size limit (only
+    ``stat``; nothing is read; the refusal is :func:`read_bytes_bounded`'s own)."""
+    limit = max_input_bytes()
+    for rov in record.rov_ids:
+        for part in record.parts(rov):
+            try:
+                info = part.stat()
+            except OSError:
+                info = None  # gone or unreadable: let the bounded reader say which
+            if info is None or not stat.S_ISREG(info.st_mode) or info.st_size > limit:
+                read_bytes_bounded(part, what=_PART_WHAT, max_bytes=limit)
 
 
 def _read_events(path: Path) -> tuple[tuple[dict[str, Any], ...], bool]:
@@ -757,7 +938,8 @@ def read_run(run_dir: str | os.PathLike[str]) -> RunRecord:
     FileNotFoundError
         When the folder or its scenario.yaml / plan.json is missing.
     ValueError
-        When a file is too large or not a regular file, an event line other than a torn last
+        When a file is too large or not a regular file (Parquet parts included: checked here,
+        read boundedly by :meth:`RunRecord.timeseries`), an event line other than a torn last
         one is not valid JSON, summary.json or plan.json is not, or config.yaml is not YAML.
     """
     d = Path(run_dir)
@@ -776,6 +958,8 @@ def read_run(run_dir: str | os.PathLike[str]) -> RunRecord:
         config: dict[str, Any] | None = None
         if (d / _CONFIG).exists():
             config = load_yaml_file(d / _CONFIG, what="config file")
+        record = RunRecord(d, scenario, plan, events, summary, torn, config)
+        _check_parts(record)
     except InputRejected as err:
         raise ValueError(str(err)) from None
-    return RunRecord(d, scenario, plan, events, summary, torn, config)
+    return record

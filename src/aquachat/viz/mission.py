@@ -13,6 +13,8 @@ interactive page):
   "error_comparison").
 * :func:`rrt_figure`: RRT* raw (green) vs shortened (orange) paths with the cages, top view and
   3-D (Fig. "rrt").
+* realistic runs only: :func:`aquachat.viz.navigation.navigation_figure`, the navigation
+  estimate against the truth and its error over time, per ROV.
 
 :func:`write_mission_figures` writes them into ``RUN_DIR/figures/``. Every builder is a pure
 function of its inputs returning a :class:`matplotlib.figure.Figure` (or an HTML string); only
@@ -764,6 +766,17 @@ def rrt_figure(path_or_paths: Any, scenario: Scenario) -> Figure:
 
 
 # ---------------------------------------------------------------------------------- writing
+def _navigation_builder(ts: Mapping[str, NDArray[Any]], rov: str,
+                        max_points: int) -> tuple[tuple[str, Any], ...]:
+    """``("navigation", builder)`` for a series with the navigation columns (a realistic run),
+    else nothing (an ideal run's figures are what they were)."""
+    from aquachat.viz.navigation import has_navigation, navigation_figure
+
+    if not has_navigation(ts):
+        return ()
+    return (("navigation", partial(navigation_figure, ts, rov, max_points=max_points)),)
+
+
 def write_mission_figures(
     run_dir: str | os.PathLike[str],
     *,
@@ -775,8 +788,10 @@ def write_mission_figures(
     """Write the mission figures of a run folder into ``run_dir/figures/``.
 
     Files: ``trajectories_3d.png``, ``trajectories_3d.html`` (interactive, offline),
-    ``thrust_<ROV>.png`` and ``errors_<ROV>.png`` per ROV with a time series, ``rrt.png`` when
-    RRT* paths are known. A figure that cannot be drawn (no path events and no
+    ``thrust_<ROV>.png`` and ``errors_<ROV>.png`` per ROV with a time series,
+    ``navigation_<ROV>.png`` per ROV whose series has the navigation estimate (realistic
+    conditions; :func:`aquachat.viz.navigation.navigation_figure`), ``rrt.png`` when RRT* paths
+    are known. A figure that cannot be drawn (no path events and no
     ``paths`` given, an ROV without time series, missing columns) is skipped; the reason is
     written to ``figures/index.json`` (``{"figures": {name: file}, "skipped": {name: reason}}``).
 
@@ -832,6 +847,7 @@ def write_mission_figures(
                 ("thrust", partial(thrust_figure, ts, rov, failed=failed,
                                    max_points=max_points_time)),
                 ("errors", partial(errors_figure, ts, rov, max_points=max_points_time)),
+                *_navigation_builder(ts, rov, max_points_time),
             )
             for stem, build in builders:
                 name = f"{stem}_{rov}.png"

@@ -61,7 +61,8 @@ HIGHLIGHT_EVENTS: frozenset[str] = frozenset({
 })
 """Event kinds highlighted in the timeline (faults, replans, failures)."""
 
-FIGURE_ORDER: tuple[str, ...] = ("trajectories_3d", "thrust_", "errors_", "rrt")
+FIGURE_ORDER: tuple[str, ...] = ("trajectories_3d", "thrust_", "errors_", "navigation_",
+                                 "rrt")
 """Order of the figures on the page (file-name prefixes)."""
 
 _MAX_EVENTS = 400
