@@ -3,7 +3,9 @@
 Exit codes: 0 success / valid plan; 1 ``validate``: the plan is invalid, ``plan``/``mission``
 with a model approach: no valid plan, ``simulate``/``mission``/``rerun``: the mission failed;
 2 refused instruction, infeasible mission, or bad input (unreadable or invalid scenario, plan or
-config file); 3 internal error. Errors go to stderr.
+config file); 3 internal error (a planner's plan the validator rejects, or any exception the
+commands do not expect: :func:`main` prints its traceback and one ``error: internal error: ...``
+line). Errors go to stderr.
 
 Commands by module: :mod:`~aquachat.cli.scenario` (``scenarios``, ``scenario ...``),
 :mod:`~aquachat.cli.plan` (``plan``, ``validate``), :mod:`~aquachat.cli.mission` (``simulate``,
@@ -13,9 +15,12 @@ Commands by module: :mod:`~aquachat.cli.scenario` (``scenarios``, ``scenario ...
 
 from __future__ import annotations
 
+import traceback
+
 import typer
 
 from aquachat.cli import bench, console, llm, mission, plan, scenario
+from aquachat.cli.common import EXIT_INTERNAL, err, fail
 
 __all__ = ["app", "main"]
 
@@ -35,5 +40,16 @@ console.register(app)
 
 
 def main() -> None:
-    """Console-script entry point."""
-    app()
+    """Console-script entry point.
+
+    An exception no command expected (a bug) exits 3, not Python's 1 (which would read as "plan
+    invalid" or "mission failed"): its traceback on stderr for the bug report, then
+    ``error: internal error: <type>: <message>``.
+    """
+    try:
+        app()
+    except Exception as error:  # the last line of defence: a bug is exit 3
+        err.print(traceback.format_exc(), markup=False, highlight=False)
+        fail(f"internal error: {type(error).__name__}: {error} (a bug in aquachat; the "
+             "traceback above says where)", EXIT_INTERNAL)
+        raise SystemExit(EXIT_INTERNAL) from None
