@@ -103,6 +103,7 @@ from numpy.typing import NDArray
 
 from aquachat.guidance.geometry import Bounds, obstacles_from_scenario, point_clearance
 from aquachat.guidance.trajectory import HoldTrajectory
+from aquachat.mission.batch import BatchedControl, BatchedDetection
 from aquachat.mission.battery import BLUEROV2_PACK, HOTEL_LOAD_W, BatteryModel, BatteryPack
 from aquachat.mission.config import PATH_MARGIN_M, MissionConfig
 from aquachat.mission.failsafe import Failsafe
@@ -206,6 +207,11 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
     handling are the mixins' (:mod:`aquachat.mission.sequencing`,
     :mod:`aquachat.mission.fault_handling`).
     """
+
+    batched: bool = True
+    """Ideal conditions: step every vehicle's control and detection in one compiled call each
+    (:mod:`aquachat.mission.batch`); False flies the per-vehicle path (the same arithmetic, kept
+    for the equality test and speed comparisons)."""
 
     def __init__(
         self,
@@ -418,6 +424,11 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
         flush_rows = max(1, int(round(cfg.record_flush_s / (cfg.dt * cfg.record_every))))
         self.samples = SampleBuffer(self.sc.rov_ids, flush_rows, self.recorder)
         self.separation = SeparationMonitor(self.sc.rov_ids, cfg.min_separation_m)
+        batched = self.batched and not self.realistic
+        self._batch = BatchedControl(self.tasks) if batched else None
+        self._det_batch = (BatchedDetection(self.detectors, self.telemetry)
+                           if batched and self.detect else None)
+        self._det_lanes: list[Any] | None = None
         self._build_lanes()
         self.init_slots()
 
@@ -670,6 +681,11 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
         if self.realistic:
             self._control_on_estimate(t)
             return
+        if self._batch is not None:
+            phys = self.phys
+            self._batch.step(t, self.parked, phys.eta, phys.nu, self.cmd, self.dem, self.ach,
+                             self.cmd_scale, self.degraded_est)
+            return
         degraded = self.degraded_est
         for parked, command_into, eta, nu, cmd, dem, ach, scale in self._lanes:
             if parked:
@@ -704,6 +720,31 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
             self.nav_cmd[i] = cmd  # the thrust the controller means to deliver
             if degraded:
                 cmd *= scale
+
+    def _telemetry_step(self, t: float) -> None:
+        """One telemetry sample and detector update per active ROV at ``t`` (s): all ROVs in
+        one compiled call (:class:`BatchedDetection`); a ROV whose detector declares or
+        withdraws something is updated by the detector itself, its detections handled as
+        :meth:`FaultHandling._telemetry_step` does, ROV by ROV in order."""
+        batch = self._det_batch
+        if batch is None:
+            super()._telemetry_step(t)
+            return
+        if self.phys.thrust is not self._tel_thrust:
+            self.build_telemetry_lanes()
+        lanes = self._tel_lanes
+        if lanes is not self._det_lanes:
+            batch.set_lanes([lane[0] for lane in lanes])
+            self._det_lanes = lanes
+        flagged = batch.step(self.phys.thrust, self.prev_cmd, self.true_health, self.tel_rng)
+        if not flagged and not self.degraded_est:
+            return
+        flags = batch.flags
+        for a, (i, _, prev_cmd, _, detector) in enumerate(lanes):
+            if flags[a]:
+                self.handle_detections(i, t, detector.update(t, prev_cmd, batch.telemetry_of(a)))
+            if self.degraded_est:
+                self._refine_estimate(i, detector.health)
 
     def _navigation_errors(self) -> None:
         """Add this recorded step's estimate - truth errors of the unparked ROVs."""

@@ -154,13 +154,18 @@ class FaultHandling:
             tm = measure(thrust, prev_cmd, true_health, tel_rng)
             found = (self.detect_on_estimate(i, t, prev_cmd, tm, detector) if self.realistic
                      else detector.update(t, prev_cmd, tm))
-            for d in found:
-                if self.known_health[i, d.index] < 1.0 and d.kind == "failed":
-                    continue
-                if d.health_estimate < self.est_health[i, d.index] - 1e-9:
-                    self.on_detection(i, t, d.thruster, d.health_estimate, d.kind)
+            self.handle_detections(i, t, found)
             if self.degraded_est:
                 self._refine_estimate(i, detector.health)
+
+    def handle_detections(self, i: int, t: float, found: Sequence[Any]) -> None:
+        """ROV ``i``'s detections at ``t`` (s): each one below the current estimate (and not a
+        failure of a thruster the scenario declares degraded) is adopted (:meth:`on_detection`)."""
+        for d in found:
+            if self.known_health[i, d.index] < 1.0 and d.kind == "failed":
+                continue
+            if d.health_estimate < self.est_health[i, d.index] - 1e-9:
+                self.on_detection(i, t, d.thruster, d.health_estimate, d.kind)
 
     def build_telemetry_lanes(self) -> None:
         """Per active ROV: index and (6,) row views of thrust, last command and true health,
