@@ -25,6 +25,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from aquachat.planning.exact.lns import BoundInsertion, FleetScore, LnsSettings, lns_search
 from aquachat.planning.exact.patterns import docking_dp, order_ok, pattern_bound, safe_pattern
 from aquachat.planning.exact.problem import InfeasibleMission, Problem
 from aquachat.planning.exact.routes import INF_ROUTE, SolvedRoute, empty_route, refine_stops
@@ -42,6 +43,9 @@ _LNS_ROUNDS = 8
 _SEARCH_SHARE = 0.7  # share of the time limit the local search may use
 _POLISH_SHARE = 0.8  # ... and the exact re-solution of its short routes
 _POLISH_MAX = 6  # most cages of a route the polish re-solves exactly
+_SMALL_CAGES = 20  # up to this many cages the annealing inserts by the quick refined length
+_LNS_STEPS_PER_CAGE = 200  # most annealing steps: this many per cage, plus 500
+_LNS_STALL_PER_CAGE = 40  # ... stopped after this many per cage (plus 200) without a new best
 
 _Seqs = list[list[int]]  # per ROV: its cages in visiting order
 
@@ -63,9 +67,10 @@ class Heuristic:
         The step the clock cut short (``""`` when none was).
     """
 
-    def __init__(self, P: Problem, clock: Clock):
+    def __init__(self, P: Problem, clock: Clock, seed: int = 0):
         self.P = P
         self.clock = clock
+        self.seed = seed
         self.cache: dict[tuple[int, tuple[int, ...]], list[float]] = {}
         self.moves = 0
         self.stopped_in = ""
@@ -346,12 +351,26 @@ class Heuristic:
                 rt = alt
         return rt
 
+    def _refined_finals(self, seqs: _Seqs) -> list[list[SolvedRoute | None]]:
+        """Count mode: per ROV and final station its refined route (None where it cannot
+        end there); otherwise all None (the finish refines the assigned station only)."""
+        P = self.P
+        out: list[list[SolvedRoute | None]] = []
+        for ri, seq in enumerate(seqs):
+            bounds = self.costs(ri, seq)
+            out.append([self._refined_route(ri, seq, f)
+                        if P.count_mode and bounds[f] < INFEASIBLE_M else None
+                        for f in range(P.n_stations)])
+        return out
+
     def finish(self, seqs: _Seqs) -> list[SolvedRoute]:
         """Final stations by a min-cost assignment, refined routes, polish, re-targeting."""
         P = self.P
         nr = len(P.rovs)
         cols = [f for f in range(P.n_stations) for _ in range(P.rovs_per_station)]
-        cost = np.array([[self.costs(ri, seqs[ri])[f] for f in cols] for ri in range(nr)])
+        refined = self._refined_finals(seqs)
+        cost = np.array([[refined[ri][f].length if refined[ri][f] is not None
+                          else self.costs(ri, seqs[ri])[f] for f in cols] for ri in range(nr)])
         rows, picked = linear_sum_assignment(cost)
         routes: list[SolvedRoute] = []
         for ri, col in zip(rows, picked, strict=True):
@@ -361,7 +380,7 @@ class Heuristic:
                 raise InfeasibleMission(
                     f"{rv.id}: no battery-feasible route found for "
                     f"{', '.join(P.cage_ids[c] for c in seqs[ri]) or 'docking'}")
-            rt = self._refined_route(ri, seqs[ri], f)
+            rt = refined[ri][f] or self._refined_route(ri, seqs[ri], f)
             if rt is None:
                 raise InfeasibleMission(
                     f"{rv.id}: the heuristic found no route for "
@@ -437,12 +456,34 @@ class Heuristic:
             routes = new_routes
         return routes
 
+    # ------------------------------------------------------------------------ annealing
+    def anneal(self, seqs: _Seqs, stop_at: float) -> _Seqs:
+        """Simulated-annealing ruin and recreate over refined-length estimates
+        (:func:`~aquachat.planning.exact.lns.lns_search`, count mode), from ``seqs``; the
+        random steps come from ``numpy.random.default_rng(self.seed)``."""
+        P = self.P
+        small = P.n_cages <= _SMALL_CAGES
+        score = FleetScore(P, self.cost, sweeps=2 if small else 0)
+        settings = LnsSettings(iterations=_LNS_STEPS_PER_CAGE * max(1, P.n_cages) + 500,
+                               stall=_LNS_STALL_PER_CAGE * max(1, P.n_cages) + 200)
+        best, steps, stopped = lns_search(
+            P, seqs, score, np.random.default_rng(self.seed),
+            lambda: self.clock.now() > stop_at, settings,
+            insert_cost=score.route if small else self.cost,
+            bound=None if small else BoundInsertion(P))
+        self.moves += score.evaluations + steps
+        if stopped:
+            self._stopped("large-neighbourhood search")
+        return best
+
     # ------------------------------------------------------------------------ driver
     def run(self) -> list[SolvedRoute]:
         """The heuristic's routes, one per ROV in world order."""
         seqs = self.construct()
         stop_at = self.clock.at_share(_SEARCH_SHARE)
         seqs = self.improve(seqs, stop_at)
+        if self.P.count_mode:
+            return self.finish(self.anneal(seqs, stop_at))
         for _ in range(_LNS_ROUNDS):
             before = [list(sq) for sq in seqs]
             seqs = self.ruin_recreate(seqs, stop_at, 1)
