@@ -54,4 +54,5 @@ def test_trip_bound_tightens_the_large_bound() -> None:
     old = assignment_bound(P, math.inf)
     assert lb > 1.1 * old
     res = plan_exact(sc, time_limit_s=30.0)
-    assert res.lower_bound_m == pytest.approx(lb) and res.lower_bound_m < res.total_distance_m
+    # the planner reports the column generation bound (test_colgen.py), at least the trip LP
+    assert lb - 1e-6 <= res.lower_bound_m < res.total_distance_m

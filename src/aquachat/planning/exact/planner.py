@@ -35,6 +35,7 @@ from dataclasses import dataclass, field, replace
 
 from aquachat.planning.exact.balance import balance_makespan
 from aquachat.planning.exact.bounds import assignment_bound
+from aquachat.planning.exact.colgen import colgen_trip_bound
 from aquachat.planning.exact.heuristic import Heuristic
 from aquachat.planning.exact.objective import (
     OBJECTIVES,
@@ -53,7 +54,6 @@ from aquachat.planning.exact.problem import (
 from aquachat.planning.exact.routes import SolvedRoute, node_point, route_nodes
 from aquachat.planning.exact.scale import ScaleHeuristic, scale_bound, scale_bytes
 from aquachat.planning.exact.search import MAX_SPLITS, Clock, ExactSearch, TooLarge
-from aquachat.planning.exact.trip_bound import trip_bound
 from aquachat.planning.grammar import format_battery_status, format_thruster_status
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.plan import DIRECTIONS, Action, InspectNet, MoveTo, Plan, RovPlan
@@ -76,6 +76,8 @@ __all__ = [
 #: Largest number of (ROV, ordered cage sequence) pairs the exact mode enumerates. Tests force
 #: the heuristic mode by patching this attribute of this module (``planner``).
 EXACT_MAX_SEQUENCES: int = 40_000
+#: Share of the time limit the heuristic mode's route-based bound may use (it runs first).
+BOUND_SHARE = 0.4
 #: Most cages of a world planned with the dense ``n x n`` leg tables (exact and heuristic
 #: modes); larger worlds use the scale mode.
 DENSE_MAX_CAGES: int = 150
@@ -401,6 +403,10 @@ def _solve(P: Problem, clock: Clock,
                 "no assignment of the cages keeps every ROV's battery at or above "
                 f"{P.rules.min_battery:g} % (move_cost_per_m = {P.move_cost_per_m:g}): "
                 + "; ".join(P.describe_rov(rv) for rv in P.rovs))
+    t0 = time.perf_counter()  # the route-based bound (issue 14) first, within its own share
+    cap = clock.at_share(BOUND_SHARE)
+    trip_lower = colgen_trip_bound(P, check=lambda: clock.now() > cap).bound
+    budget.timed("lower bound", t0)
     t0 = time.perf_counter()
     heur = Heuristic(P, clock)
     routes = heur.run()
@@ -411,9 +417,8 @@ def _solve(P: Problem, clock: Clock,
         routes = balance_makespan(P, routes, obj, stop=lambda: clock.now() > share)
     budget.timed("heuristic", t0)
     t0 = time.perf_counter()
-    lower = assignment_bound(P, clock.deadline, now=clock.now)
-    if not clock.over():  # the route-based bound (issue 14): trips between fixed points
-        lower = max(lower, trip_bound(P, check=clock.over))
+    lower = max(trip_lower, assignment_bound(  # capacity cuts only without the trip bound
+        P, None if math.isfinite(trip_lower) else clock.deadline, now=clock.now))
     if obj is not None:
         budget.objective_lower = obj.fleet_bound(P, lower)
     budget.timed("lower bound", t0)

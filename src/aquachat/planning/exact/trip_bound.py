@@ -36,13 +36,21 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linprog
+from scipy.optimize import OptimizeResult, linprog
 from scipy.sparse import csc_matrix
 
 from aquachat.planning.exact.bounds import least_dockings
 from aquachat.planning.exact.problem import Problem
 
-__all__ = ["MAX_TRIP_CAGES", "MAX_TRIP_COLUMNS", "trip_bound", "trip_columns"]
+__all__ = [
+    "MAX_TRIP_CAGES",
+    "MAX_TRIP_COLUMNS",
+    "TripPool",
+    "solve_pool_lp",
+    "trip_bound",
+    "trip_columns",
+    "trip_pool",
+]
 
 #: Largest charge (inspections per trip) for which the trips are enumerated.
 MAX_TRIP_CAGES = 3
@@ -185,22 +193,70 @@ def _set_costs(first: np.ndarray, cc: np.ndarray, last: np.ndarray, k: int,
     return sets, best
 
 
-def trip_bound(P: Problem, check: Callable[[], bool] | None = None) -> float:
-    """The trip LP's optimum (m, module docstring); ``-inf`` when it does not apply or the
-    LP is not solved (or ``check`` returns True before the LP starts: out of time)."""
+@dataclass(frozen=True)
+class TripPool:
+    """Every trip column of the trip LP (module docstring) with its bound cost.
+
+    Attributes
+    ----------
+    cages : numpy.ndarray
+        ``[m, Q]`` int: the cages of each trip, ``-1`` padded (a start trip may have none).
+    size : numpy.ndarray
+        ``[m]``: number of cages of each trip.
+    group : numpy.ndarray
+        ``[m]``: the ROV whose start trip it is, ``-1`` for a station trip.
+    cost : numpy.ndarray
+        ``[m]``: each trip's lower bound (m): the larger of its leg bounds and its turning.
+    A : scipy.sparse.csc_matrix
+        Rows: cages ``0 .. n - 1`` (covered once), ROVs ``n .. n + nr - 1`` (one start trip
+        each), the station-trip count ``n + nr``.
+    b : numpy.ndarray
+        Right-hand sides: 1 per cage and ROV, ``D`` for the count.
+    dockings : int
+        ``D``, the fleet's least dockings.
+    exact_count : bool
+        True: exactly ``D`` station trips (dockings minimised first); False: at least ``D``.
+    n_cages, n_rovs : int
+        Sizes (``n``, ``nr``).
+    """
+
+    cages: np.ndarray
+    size: np.ndarray
+    group: np.ndarray
+    cost: np.ndarray
+    A: csc_matrix
+    b: np.ndarray
+    dockings: int
+    exact_count: bool
+    n_cages: int
+    n_rovs: int
+
+
+def _pool_applies(P: Problem) -> int | None:
+    """The charge ``Q`` the pool is enumerated to, or None when the trip LP does not apply."""
     n = P.n_cages
-    rovs = list(P.rovs)
-    inspecting = [rv for rv in rovs if rv.inspects]
+    inspecting = [rv for rv in P.rovs if rv.inspects]
     if not P.count_mode or n == 0 or not inspecting:
-        return -math.inf
+        return None
     if any(rv.required or len(rv.allowed) != n for rv in inspecting):
-        return -math.inf
+        return None
     Q = min(rv.charge_inspections for rv in inspecting)
     if Q > MAX_TRIP_CAGES and Q < n:
-        return -math.inf
+        return None
     Q = min(Q, n)
-    if trip_columns(n, len(rovs), Q) > MAX_TRIP_COLUMNS:
-        return -math.inf
+    if trip_columns(n, len(P.rovs), Q) > MAX_TRIP_COLUMNS:
+        return None
+    return Q
+
+
+def trip_pool(P: Problem, check: Callable[[], bool] | None = None) -> TripPool | None:
+    """All trip columns and their costs (:class:`TripPool`); None when the trip LP does not
+    apply (module docstring) or ``check`` returns True while they are built (out of time)."""
+    Q = _pool_applies(P)
+    if Q is None:
+        return None
+    n = P.n_cages
+    rovs = list(P.rovs)
     cc, sc, cs = _direction_free(P)
     pts = _circle_points(P)
     h_mid, d_circ = _mid_tables(P, pts)
@@ -208,47 +264,70 @@ def trip_bound(P: Problem, check: Callable[[], bool] | None = None) -> float:
     to_station = cs.min(axis=1)
     from_station = sc.min(axis=0)
     D = least_dockings(P)
-    cols_cages: list[tuple[int, ...]] = []
-    cols_rov: list[int] = []  # -1: a station trip
+    width = max(Q, 1)
+    blocks: list[np.ndarray] = []  # [len, width] cages, -1 padded
+    groups: list[np.ndarray] = []  # the ROV of a start trip, -1 for a station trip
     costs: list[np.ndarray] = []
+
+    def add(sets: list[tuple[int, ...]], k: int, cost: np.ndarray, group: int) -> None:
+        block = np.full((len(sets), width), -1, dtype=np.int64)
+        if k:
+            block[:, :k] = np.asarray(sets, dtype=np.int64).reshape(len(sets), k)
+        blocks.append(block)
+        groups.append(np.full(len(sets), group, dtype=np.int64))
+        costs.append(np.asarray(cost, dtype=float))
+
     if D > 0:
         for k in range(1, Q + 1):
             sets, cost = _set_costs(from_station, cc, to_station, k, turn_station)
-            cols_cages += sets
-            cols_rov += [-1] * len(sets)
-            costs.append(cost)
+            add(sets, k, cost, -1)
     for r, rv in enumerate(rovs):
         if check is not None and check():
-            return -math.inf
+            return None
         stay = 0.0 if rv.capable and rv.at_station is not None else min(rv.leg_start_station)
-        cols_cages.append(())
-        cols_rov.append(r)
-        costs.append(np.array([stay]))
+        add([()], 0, np.array([stay]), r)
         if not rv.inspects:
             continue
         first = np.array([min(rv.leg_start_cage[j]) for j in range(n)])
         turn = _turning_tables(P, pts, np.asarray(rv.start[:2], dtype=float), h_mid, d_circ)
         for k in range(1, min(max(rv.start_inspections, 0), n) + 1):
             sets, cost = _set_costs(first, cc, to_station, k, turn)
-            cols_cages += sets
-            cols_rov += [r] * len(sets)
-            costs.append(cost)
+            add(sets, k, cost, r)
+    padded = np.concatenate(blocks)
+    group = np.concatenate(groups)
     c = np.concatenate(costs)
-    rows, cols = [], []
-    for col, (cages, r) in enumerate(zip(cols_cages, cols_rov, strict=True)):
-        rows.extend(cages)
-        cols.extend([col] * len(cages))
-        rows.append(n + r if r >= 0 else n + len(rovs))
-        cols.append(col)
-    A = csc_matrix((np.ones(len(rows)), (rows, cols)), shape=(n + len(rovs) + 1, len(c)))
+    m = len(c)
+    cage_col, cage_slot = np.nonzero(padded >= 0)
+    rows = np.concatenate([padded[cage_col, cage_slot],
+                           np.where(group >= 0, n + group, n + len(rovs))])
+    cols = np.concatenate([cage_col, np.arange(m)])
+    A = csc_matrix((np.ones(len(rows)), (rows, cols)), shape=(n + len(rovs) + 1, m))
     b = np.concatenate([np.ones(n + len(rovs)), [float(D)]])
-    if check is not None and check():
+    size = (padded >= 0).sum(axis=1).astype(np.int64)
+    return TripPool(padded, size, group, c, A, b, D, bool(P.min_dockings), n, len(rovs))
+
+
+def solve_pool_lp(pool: TripPool, cost: np.ndarray | None = None,
+                  columns: np.ndarray | None = None) -> OptimizeResult:
+    """HiGHS (dual simplex) on the trip LP of ``pool`` with ``cost`` (default the pool's),
+    over all columns or only ``columns``; scipy's result (``fun``, ``x``, marginals)."""
+    c = pool.cost if cost is None else cost
+    A = pool.A
+    if columns is not None:
+        c, A = c[columns], A[:, columns]
+    if pool.exact_count:  # plans with exactly the least dockings
+        return linprog(c, A_eq=A, b_eq=pool.b, bounds=(0, None), method="highs-ds")
+    return linprog(c, A_eq=A[:-1], b_eq=pool.b[:-1], A_ub=-A[-1:], b_ub=-pool.b[-1:],
+                   bounds=(0, None), method="highs-ds")
+
+
+def trip_bound(P: Problem, check: Callable[[], bool] | None = None) -> float:
+    """The trip LP's optimum (m, module docstring); ``-inf`` when it does not apply or the
+    LP is not solved (or ``check`` returns True before the LP starts: out of time)."""
+    pool = trip_pool(P, check)
+    if pool is None or (check is not None and check()):
         return -math.inf
-    if P.min_dockings:  # plans with exactly the least dockings
-        res = linprog(c, A_eq=A, b_eq=b, bounds=(0, None), method="highs-ds")
-    else:  # at least that many station trips
-        res = linprog(c, A_eq=A[:-1], b_eq=b[:-1], A_ub=-A[-1:], b_ub=-b[-1:],
-                      bounds=(0, None), method="highs-ds")
+    res = solve_pool_lp(pool)
     if res.status != 0:
         return -math.inf
     return float(res.fun) * (1 - 1e-9) - 1e-9
