@@ -165,27 +165,25 @@ class DetectorParams:
         Deficit ``1 - d`` the motion estimate must exceed (0 < value < 1); higher than the
         telemetry threshold because the motion model's errors (hydrodynamic mismatch) look like
         thrust deficits.
-    motion_z : float
-        The estimated deficit must exceed ``motion_z`` standard deviations (and
-        ``motion_deficit_threshold``) ...
     motion_confirm_s : float
-        ... for this long before the motion estimator declares a fault, s.
+        A motion hypothesis must stay the one candidate this long before it is declared, s.
     motion_holdoff_s : float
-        After a motion-based declaration, no other for this long (the estimate re-converges;
-        one fault at a time), s.
+        After any declaration, no motion-based one for this long (the regression restarts with
+        the new believed effectiveness; one fault at a time), s.
     lag_tolerance : float
         Relative uncertainty of the thruster lag time constant (0.5: the real lag may be
         anywhere in ``[0.5, 1.5] tau``, 0.1-0.3 s for the T200's 0.2 s). The telemetry path runs
         the lag at both ends and judges the measured thrust against the *smaller* of the two
         expected thrusts, so a lag error alone never looks like a deficit.
     effectiveness_prior_std : float
-        Prior standard deviation of each thruster's effectiveness in the motion estimator at
-        the start (small: the nominal map is trusted at first; the random walk of
-        ``effectiveness_drift`` then lets the estimate reach a thrust-per-rpm^2 error of
-        +-30 % within seconds, and the baseline learns it).
+        Prior standard deviation of each thruster's effectiveness (its thrust-per-rpm^2 error
+        against the nominal map) in the Kalman estimator the baselines are read from: the
+        spread of the plant's coefficients (0.2 for +-30 %); directions of the six-thruster
+        fit the motion does not excite stay near the nominal map.
     motion_relative_threshold : float
-        Deficit against the learnt baseline, ``1 - d / baseline``, the motion path must see
-        (0 < value < 1; with ``motion_z`` and ``motion_confirm_s``).
+        Relative thrust deficit against the learnt baseline the motion path must estimate
+        before it declares (0 < value < 1; with ``glr_threshold``, ``glr_isolation`` and
+        ``motion_confirm_s``).
     baseline_window_s : float
         Time constant of the learnt effectiveness baseline of each thruster (a running mean of
         the well-determined motion estimates while the thruster is judged healthy), s.
@@ -194,9 +192,27 @@ class DetectorParams:
     baseline_max_std : float
         A motion estimate counts for the baseline only when its standard deviation is below
         this (the thruster is excited enough to be identified).
-    motion_cusum_h : float
-        Confirmation level of the motion path's CUSUM of the deficit above its allowance,
-        deficit x s (0.3: a deficit 0.3 above the allowance confirms in 1 s).
+    glr_window_s, glr_onset_step_s : float
+        The generalised likelihood ratio tests fault onsets on a grid: one candidate onset
+        every ``glr_onset_step_s``, each kept for ``glr_window_s`` (the longest evidence), s.
+    glr_min_age_s : float
+        An onset candidate is judged once it is this old, s.
+    motion_min_deficit_n : float
+        ... and the thrust it lacks, ``delta x`` the expected thrust, must be at least this, N
+        (a relative deficit of a lightly loaded thruster is within the others' baseline error).
+    glr_threshold : float
+        Generalised likelihood ratio (chi^2 units, 2 x the log-likelihood ratio) a thruster's
+        single-fault hypothesis needs against "no fault".
+    glr_isolation : float
+        Its ratio must exceed every other healthy thruster's by this much: the residual's
+        direction (the columns of ``K``) must name one thruster.
+    plant_error_band : float
+        Relative error of the vehicle model the motion residual tolerates (0.3: +-30 % on
+        mass, added mass, damping and restoring terms): each degree of freedom's residual is
+        weighted with ``band x`` the model's inertial and hydrodynamic acceleration as extra
+        noise, so a plant that differs from the model within the band is not a thrust deficit.
+        0 (default) trusts the vehicle model (the thrusters' lag and coefficient are still
+        unknown: lag band, learnt baselines).
     withdraw_s : float
         A hypothesis (a deficit not yet confirmed) is withdrawn as soon as the deficit is gone;
         a declared *degraded* thruster whose deficit stays gone (effectiveness above
@@ -217,21 +233,26 @@ class DetectorParams:
     use_motion: bool = True
     accel_noise: float = 0.05
     angular_accel_noise: float = 0.1
-    effectiveness_drift: float = 0.03
+    effectiveness_drift: float = 0.005
     disturbance_drift_n: float = 0.7
     heave_drift_n: float = 0.05
-    motion_deficit_threshold: float = 0.4
-    motion_z: float = 1.0
-    motion_confirm_s: float = 1.0
+    motion_deficit_threshold: float = 0.5
+    motion_confirm_s: float = 0.3
     motion_holdoff_s: float = 2.0
     lag_tolerance: float = 0.5
-    effectiveness_prior_std: float = 0.01
-    motion_relative_threshold: float = 0.2
+    effectiveness_prior_std: float = 0.2
+    motion_relative_threshold: float = 0.12
     baseline_window_s: float = 30.0
     baseline_learn_s: float = 10.0
     baseline_max_std: float = 0.2
     withdraw_s: float = 3.0
-    motion_cusum_h: float = 0.2
+    glr_window_s: float = 4.0
+    glr_onset_step_s: float = 0.25
+    glr_min_age_s: float = 0.2
+    motion_min_deficit_n: float = 0.25
+    glr_threshold: float = 30.0
+    glr_isolation: float = 10.0
+    plant_error_band: float = 0.0
 
     def __post_init__(self) -> None:
         for name in (
@@ -245,15 +266,25 @@ class DetectorParams:
             "effectiveness_drift",
             "disturbance_drift_n",
             "heave_drift_n",
-            "motion_z",
             "motion_confirm_s",
             "baseline_window_s",
             "baseline_max_std",
             "withdraw_s",
-            "motion_cusum_h",
+            "glr_window_s",
+            "glr_onset_step_s",
+            "glr_threshold",
         ):
             _finite_positive("DetectorParams", name, getattr(self, name))
-        for name in ("confirm_s", "motion_holdoff_s", "current_bias_std_a", "baseline_learn_s"):
+        for name in (
+            "confirm_s",
+            "motion_holdoff_s",
+            "current_bias_std_a",
+            "baseline_learn_s",
+            "glr_isolation",
+            "plant_error_band",
+            "motion_min_deficit_n",
+            "glr_min_age_s",
+        ):
             _finite_positive("DetectorParams", name, getattr(self, name), allow_zero=True)
         for name in ("current_noise_a", "rpm_noise"):
             _finite_positive("DetectorParams", name, getattr(self, name))
@@ -473,34 +504,24 @@ def _detector_kernel(
 
 
 _N_MOTION = N_THRUSTERS + 3  # effectiveness deficits (6) + body force bias X, Y, Z
+_BASELINE_DELAY_S = 2.0  # a declaration rolls the healthy baselines back this far, s
+_DECLARED_DRIFT = 0.05  # random walk of a declared degraded thruster's deficit, 1/sqrt(s)
+_DECLARED_PRIOR_STD = 0.1  # its prior std right after the declaration
 
 
 @njit(cache=True)
-def _motion_kernel(
-    eta, nu, acc, e, e_prev, f_prev, ws, theta, pmat, kmat, minv_k, pv, q, r, pcap, mst,
-    kind, source, health, timer, cs, cs_max, base, bn, wtimer, lo, hi, dp, new, wd
-):
+def _motion_kernel(eta, nu, acc, e, e_prev, f_prev, ws, theta, pmat, minv_k, pv, q, r, pcap,
+                   mst):
     # pragma: no cover - compiled
-    """Kalman update of theta = [d_i - 1 (6), b_N, b_E, b_Z] from one measured acceleration,
-    then the hypotheses and declarations; returns the number of new declarations.
+    """Kalman update of theta = [d_i - 1 (6), b_N, b_E, b_Z] from one measured acceleration
+    (the slow estimator the baselines are learnt from). Writes the model's acceleration without
+    thrust at the end of the step into ``ws[6]`` (and keeps the previous one in ``ws[7]``).
 
     Model: ``acc = 1/2 (f_k + f_k+1) + M^-1 (K diag(e_bar) (d - 1) + R^T b) + v`` (``b`` the
     unknown force, north and east in the NED frame, heave in the body frame) with
     ``f = nu_dot(eta, nu, K e)`` from the one dynamics function, ``e_bar`` the mean expected
     thrust over the step, ``v`` white noise of variance ``r``; random-walk parameters
-    (variance ``q`` per step, not grown past ``pcap``).
-
-    mst = [has_prev, holdoff_left_s]; dp = [thr_abs, z, confirm_s, dt, fail_below, holdoff_s,
-    F_max_fwd, F_max_rev, thr_rel, n_window, n_learn, base_max_std, withdraw_s, cusum_h].
-    Per thruster the deficit is ``rel = 1 - d / ref``: ``ref`` the learnt baseline ``base``
-    once ``bn >= n_learn`` determined samples went into it (allowance ``thr_rel``), else 1
-    (allowance ``thr_abs``). The CUSUM ``cs = max(0, cs + (rel - allowance) dt)`` opens a
-    hypothesis when it leaves 0; it is confirmed when ``cs >= cusum_h`` after at least
-    ``confirm_s`` with ``rel > z sd / ref`` (one at a time: the largest z-score; none for
-    ``holdoff_s`` after a declaration, while the estimate re-converges) and withdrawn when
-    ``cs`` returns to 0 (``wd = 2`` when it had reached half of ``cusum_h``). A declared
-    degraded thruster whose deficit stays below half the allowance for ``withdraw_s`` is
-    withdrawn (``wd = 1``, health 1).
+    (variance ``q`` per step, not grown past ``pcap``). mst = [has_prev, holdoff_left_s].
     """
     n = theta.shape[0]
     tau = ws[0, :6]
@@ -509,12 +530,18 @@ def _motion_kernel(
     ebar = ws[3, :6]
     h = ws[4]
     ph = ws[5]
+    free_now = ws[6, :6]
+    free_prev = ws[7, :6]
+    for j in range(6):
+        free_prev[j] = free_now[j]
+    for j in range(6):
+        tau[j] = 0.0
+    _dyn_row(eta, nu, tau, pv, eta_dot, free_now)
     for j in range(6):
         acc_j = 0.0
         for i in range(6):
-            acc_j += kmat[j, i] * e[i]
-        tau[j] = acc_j
-    _dyn_row(eta, nu, tau, pv, eta_dot, f_now)
+            acc_j += minv_k[j, i] * e[i]
+        f_now[j] = free_now[j] + acc_j  # the dynamics are linear in the thrust
     if mst[0] == 1.0:
         for i in range(n):
             if pmat[i, i] < pcap[i]:
@@ -548,34 +575,182 @@ def _motion_kernel(
                     pmat[a, b] -= ka * ph[b]
     for i in range(6):
         f_prev[i] = f_now[i]
+
+
+@njit(cache=True)
+def _glr_update(eta, acc, e, e_prev, e_f, e_s, ws, hv, xk, pk, qk, sig, ssum, isum, age, minv_k,
+                pv, r, base, health, kind, band, dt, onset_every, mst):
+    # pragma: no cover - compiled
+    """One measured acceleration through the no-fault Kalman filter and the fault signatures.
+
+    No-fault model: ``acc - pred = -sum_j g_j delta_j + H_b b + v``, ``pred`` the model's
+    acceleration with the believed effectiveness ``eff = base x health`` (learnt baseline times
+    declared health), ``g_j = M^-1 K_j eff_j e_bar_j``; states ``xk = [delta_1..6, b_N, b_E,
+    b_Z]``: ``b`` the unknown force (north/east in the NED frame, heave in the body frame) as a
+    random walk (a gust the controller answers is tracked, not fitted by a thrust deficit),
+    ``delta_j`` of the declared degraded thrusters as slow random walks (their health is
+    refined), those of healthy thrusters held at 0. Each degree of freedom's noise is
+    ``r_j + u_j^2``: ``u_j`` the plant-error band (``band`` x the model's inertial and
+    hydrodynamic terms) plus half the spread of the thrusts the lag band predicts (``e_f``,
+    ``e_s``).
+
+    Fault signatures (Willsky and Jones' generalised likelihood ratio): for each onset
+    candidate ``c`` (one started every ``onset_every`` steps, the oldest replaced) and healthy
+    thruster ``i``, a deficit ``delta_i`` from that onset adds ``Gamma delta_i`` to the
+    innovations, ``Gamma = -g_i - h F`` with the filter's response ``F += k Gamma``
+    (``sig[c, i]``); ``ssum[c, i] += Gamma nu / s`` and ``isum[c, i] += Gamma^2 / s``. Sets
+    ``mst[0]`` (a previous step exists), ``mst[2]`` (steps since the last onset) and
+    ``e_prev``.
+    """
+    if mst[0] != 1.0:
+        mst[0] = 1.0
+        for i in range(6):
+            e_prev[i] = e[i]
+        return
+    n = xk.shape[0]
+    nc = sig.shape[0]
+    nt = sig.shape[1]
+    for a in range(n):
+        if qk[a] > 0.0:
+            pk[a, a] += qk[a]
+    mst[2] += 1.0
+    if mst[2] >= onset_every:  # a new onset candidate replaces the oldest
+        mst[2] = 0.0
+        c_old = 0
+        for c in range(nc):
+            if age[c] > age[c_old]:
+                c_old = c
+        age[c_old] = 0.0
+        for i in range(nt):
+            ssum[c_old, i] = 0.0
+            isum[c_old, i] = 0.0
+            for a in range(n):
+                sig[c_old, i, a] = 0.0
+    h = hv[0]
+    ph = hv[1]
+    gain = hv[2]
+    cy = math.cos(eta[5])
+    sy = math.sin(eta[5])
+    for j in range(6):
+        free = 0.5 * (ws[6, j] + ws[7, j])  # the model without thrust (see _motion_kernel)
+        pred = free
+        lag_u = 0.0
+        for i in range(nt):
+            ebar = 0.5 * (e[i] + e_prev[i])
+            g = minv_k[j, i] * base[i] * health[i]
+            pred += g * ebar
+            h[i] = -g * ebar
+            lag_u += abs(g) * abs(e_f[i] - e_s[i])
+        h[6] = pv[j * 6] * cy - pv[j * 6 + 1] * sy
+        h[7] = pv[j * 6] * sy + pv[j * 6 + 1] * cy
+        h[8] = pv[j * 6 + 2]
+        band_u = band * (abs(pred) + abs(free))
+        innov = acc[j] - pred
+        for a in range(n):
+            innov -= h[a] * xk[a]
+        s = r[j] + band_u * band_u + 0.25 * lag_u * lag_u
+        for a in range(n):
+            acc_a = 0.0
+            for b in range(n):
+                acc_a += pk[a, b] * h[b]
+            ph[a] = acc_a
+            s += h[a] * acc_a
+        for a in range(n):
+            gain[a] = ph[a] / s
+        for c in range(nc):
+            for i in range(nt):
+                if kind[i] != 0:
+                    continue
+                gam = h[i]  # -g_i: the deficit's direct effect (h[i] = -g_i e_bar_i)
+                for a in range(n):
+                    gam -= h[a] * sig[c, i, a]
+                ssum[c, i] += gam * innov / s
+                isum[c, i] += gam * gam / s
+                for a in range(n):
+                    sig[c, i, a] += gain[a] * gam
+        for a in range(n):
+            xk[a] += gain[a] * innov
+            for b in range(n):
+                pk[a, b] -= gain[a] * ph[b]
+    for c in range(nc):
+        age[c] += dt
+    for i in range(6):
         e_prev[i] = e[i]
-    mst[0] = 1.0
-    # hypotheses and declarations
-    z = dp[1]
+
+
+@njit(cache=True)
+def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn, theta, pmat,
+                snap, ctimer, wtimer, glr, delta, lo, hi, dp, mst, new, wd):
+    # pragma: no cover - compiled
+    """Hypotheses and declarations of the motion path; returns the number of new ones.
+
+    Per healthy thruster i: ``glr_i = max_c ssum^2 / isum`` over the onset candidates at least
+    ``min_age`` old with a deficit ``delta_i = ssum / isum > 0`` (the generalised likelihood
+    ratio of "thruster i lost delta_i of its thrust at that onset" against "no fault"). A
+    candidate has ``glr_i >= h``, ``delta_i`` at least the allowance (``thr_rel`` against a
+    learnt baseline, ``thr_abs`` before), lacks at least ``min_deficit_n`` of thrust and leads
+    every other healthy thruster's ratio by ``h_iso`` (the innovations' direction, the columns
+    of ``K``, names it); it is confirmed after ``confirm_s`` as the one candidate (none for
+    ``holdoff_s`` after a declaration) and withdrawn (``wd = 2``) when it stops being one after
+    half of that. A declaration clears the signatures, lets the filter refine the thruster's
+    deficit and starts the Kalman estimate of its effectiveness at the declared health.
+    Declared-degraded thrusters of this path are refined from that estimate and withdrawn
+    (``wd = 1``) when their deficit stays below half the allowance for ``withdraw_s``.
+    Baselines (the Kalman effectiveness of each healthy thruster) learn while none is suspect.
+
+    dp = [thr_abs, h, confirm_s, dt, fail_below, holdoff_s, F_max_fwd, F_max_rev, thr_rel,
+    n_window, n_learn, base_max_std, withdraw_s, h_iso, min_command_n, min_deficit_n, min_age,
+    deficit_prior_var]; mst = [has_prev, holdoff_left_s, steps_since_onset].
+    """
+    nt = kind.shape[0]
+    nc = sig.shape[0]
+    thr_abs = dp[0]
+    hmin = dp[1]
     confirm = dp[2]
     dt = dp[3]
     fail_below = dp[4]
+    thr_rel = dp[8]
+    h_iso = dp[13]
+    for i in range(nt):
+        glr[i] = 0.0
+        delta[i] = 0.0
+        if kind[i] != 0:
+            continue
+        for c in range(nc):
+            if age[c] < dp[16] - 1e-12 or isum[c, i] <= 0.0:
+                continue
+            d = ssum[c, i] / isum[c, i]
+            g = ssum[c, i] * d
+            if d > 0.0 and g > glr[i]:
+                glr[i] = g
+                delta[i] = d
     best = -1
-    best_z = 0.0
-    for i in range(kind.shape[0]):
+    suspect = False
+    for i in range(nt):
         new[i] = 0
         wd[i] = 0
-        if kind[i] == 2 or (kind[i] == 1 and source[i] == 1):
-            timer[i] = 0.0
-            continue  # failed, or degraded by the telemetry path (which refines it)
+        if kind[i] != 0:
+            continue
+        allowance = thr_rel if bn[i] >= dp[10] else thr_abs
+        if glr[i] >= 0.5 * hmin and delta[i] >= 0.5 * allowance:
+            suspect = True
+        if glr[i] < hmin or delta[i] < allowance or delta[i] * abs(e[i]) * base[i] < dp[15]:
+            continue  # (a relative deficit of a lightly loaded thruster is a few newtons' noise)
+        lead = True
+        for j in range(nt):
+            if j != i and kind[j] == 0 and glr[i] - glr[j] < h_iso:
+                lead = False
+        if lead:
+            best = i
+    # refine or withdraw this path's degraded declarations; learn the baselines
+    for i in range(nt):
         d = 1.0 + theta[i]
-        sd = math.sqrt(max(pmat[i, i], 1e-30))
-        learnt = bn[i] >= dp[10]
-        ref = base[i] if learnt else 1.0
-        thr = dp[8] if learnt else dp[0]
-        rel = 1.0 - d / ref
-        sd_rel = sd / ref
-        if kind[i] == 1:  # declared by this estimator: refine, or withdraw
-            health[i] = min(max(d / ref, fail_below), 1.0)
+        if kind[i] == 1 and source[i] == 2:
+            thr = thr_rel if bn[i] >= dp[10] else thr_abs
+            health[i] = min(max(d / base[i], fail_below), 1.0)
             lo[i] = -dp[7] * health[i]
             hi[i] = dp[6] * health[i]
-            timer[i] = 0.0
-            if rel < 0.5 * thr:
+            if 1.0 - d / base[i] < 0.5 * thr:
                 wtimer[i] += dt
             else:
                 wtimer[i] = 0.0
@@ -587,37 +762,39 @@ def _motion_kernel(
                 hi[i] = dp[6]
                 wtimer[i] = 0.0
                 wd[i] = 1
-            continue
-        # CUSUM of the deficit above its allowance (deficit x seconds), held at 0 while the
-        # estimate re-converges after a declaration
-        cs[i] = max(cs[i] + (rel - thr) * dt, 0.0) if mst[1] <= 0.0 else 0.0
-        if cs[i] > 0.0:
-            timer[i] += dt
+                _hold_deficit(xk, pk, i, 0.0)
+    # baselines: the Kalman effectiveness of each healthy thruster (its random-walk force
+    # follows the gusts the controller answers, so the closed loop does not bias it), frozen
+    # while a thruster is suspect; a delay line of ``snap.shape[0]`` snapshots of the estimate
+    # (one per onset step) is what a declaration rolls the healthy thrusters back to (a fresh
+    # fault the estimate absorbed before it was suspected must not stay in their baselines)
+    if not suspect:
+        if mst[2] == 0.0:  # (an onset step began)
+            ns = snap.shape[0]
+            for k in range(ns - 1):
+                for i in range(nt):
+                    snap[k, i] = snap[k + 1, i]
+            for i in range(nt):
+                snap[ns - 1, i] = min(max(1.0 + theta[i], 0.3), 2.0)
+        for i in range(nt):
+            if kind[i] == 0:
+                base[i] = min(max(1.0 + theta[i], 0.3), 2.0)
+                if abs(e[i]) >= dp[14]:
+                    bn[i] += 1.0
+    for i in range(nt):
+        if i == best and mst[1] <= 0.0:
+            ctimer[i] += dt
         else:
-            if timer[i] > 0.0 and cs_max[i] >= 0.5 * dp[13]:
+            if ctimer[i] >= 0.5 * confirm:
                 wd[i] = 2  # a hypothesis that did not confirm
-            timer[i] = 0.0
-            cs_max[i] = 0.0
-            if sd < dp[11]:  # judged healthy and determined: learn the baseline
-                bn[i] += 1.0
-                base[i] += (d - base[i]) / min(bn[i], dp[9])
-        cs_max[i] = max(cs_max[i], cs[i])
-        if (
-            cs[i] >= dp[13]
-            and timer[i] >= confirm - 1e-12
-            and rel > z * sd_rel
-            and rel / sd_rel > best_z
-        ):
-            best_z = rel / sd_rel
-            best = i
+            ctimer[i] = 0.0
     if mst[1] > 0.0:
         mst[1] -= dt
         return 0
-    if best < 0:
+    if best < 0 or ctimer[best] < confirm - 1e-12:
         return 0
     i = best
-    ref = base[i] if bn[i] >= dp[10] else 1.0
-    est = (1.0 + theta[i]) / ref
+    est = 1.0 - delta[i]
     if est < fail_below:
         kind[i] = 2
         health[i] = 0.0
@@ -629,13 +806,21 @@ def _motion_kernel(
     hi[i] = dp[6] * health[i]
     new[i] = 1
     wtimer[i] = 0.0
+    ctimer[i] = 0.0
     mst[1] = dp[5]
-    for j in range(kind.shape[0]):
-        timer[j] = 0.0
-        cs[j] = 0.0
-        cs_max[j] = 0.0
-        bn[j] = 0.0  # the load moves to the others: their baselines are learnt afresh
     return 1
+
+
+@njit(cache=True)
+def _hold_deficit(xk, pk, i, var):
+    # pragma: no cover - compiled
+    """Thruster ``i``'s deficit state of the no-fault filter: 0, with variance ``var`` (0: held
+    at 0, a healthy thruster; > 0: refined, a declared degraded one)."""
+    xk[i] = 0.0
+    for a in range(xk.shape[0]):
+        pk[i, a] = 0.0
+        pk[a, i] = 0.0
+    pk[i, i] = var
 
 
 class FaultDetector:
@@ -724,11 +909,20 @@ class FaultDetector:
         self._wd = np.zeros(self.n_thrusters, dtype=np.int64)
         self._wd_m = np.zeros(self.n_thrusters, dtype=np.int64)
         self._level = np.zeros(6)
-        self._ws = np.zeros((6, _N_MOTION))
+        self._ws = np.zeros((8, _N_MOTION))
+        self._onset_every = max(round(params.glr_onset_step_s / self.dt), 1)
+        self._n_onsets = max(math.ceil(params.glr_window_s / params.glr_onset_step_s), 1)
+        self._hv = np.zeros((3, _N_MOTION))
+        # the no-fault filter's process noise: declared deficits (set when declared), force
+        self._qk0 = np.array(
+            [0.0] * N_THRUSTERS
+            + [params.disturbance_drift_n**2 * self.dt] * 2
+            + [params.heave_drift_n**2 * self.dt]
+        )
         self._dp = np.array(
             [
                 params.motion_deficit_threshold,
-                params.motion_z,
+                params.glr_threshold,
                 params.motion_confirm_s,
                 self.dt,
                 params.fail_below,
@@ -740,7 +934,10 @@ class FaultDetector:
                 params.baseline_learn_s / self.dt,
                 params.baseline_max_std,
                 params.withdraw_s,
-                params.motion_cusum_h,
+                params.glr_isolation,
+                params.min_command_n,
+                params.motion_min_deficit_n,
+                params.glr_min_age_s,
             ]
         )
         self._prior_std = params.effectiveness_prior_std
@@ -772,10 +969,20 @@ class FaultDetector:
         self._pmat = np.diag([self._prior_std**2] * n + [5.0**2, 5.0**2, 1.0**2])
         self._f_prev = np.zeros(6)
         self._e_prev = np.zeros(n)
-        self._mst = np.zeros(2)
         self._mtimer = np.zeros(n)
-        self._cs = np.zeros(n)
-        self._cs_max = np.zeros(n)
+        self._mst = np.zeros(3)
+        self._xk = np.zeros(_N_MOTION)
+        self._pk = np.diag([0.0] * n + [5.0**2, 5.0**2, 1.0**2])
+        self._qk = self._qk0.copy()
+        self._sig = np.zeros((self._n_onsets, n, _N_MOTION))
+        self._ssum = np.zeros((self._n_onsets, n))
+        self._isum = np.zeros((self._n_onsets, n))
+        # onset candidates start staggered (the oldest is replaced every onset step)
+        self._age = -np.arange(self._n_onsets) * self.params.glr_onset_step_s
+        self._glr = np.zeros(n)
+        self._delta = np.zeros(n)
+        self._snap = np.zeros((max(round(_BASELINE_DELAY_S / self.params.glr_onset_step_s), 1), n))
+        self._ws[:] = 0.0
 
     def update(
         self,
@@ -832,10 +1039,8 @@ class FaultDetector:
         new = self._new
         wd = self._wd
         n_wd = int(wd.any())
-        if count:  # the motion estimate re-converges around the new fault first, and the
-            # others' baselines are learnt afresh under the new load sharing
-            self._mst[1] = self.params.motion_holdoff_s
-            self._bn[:] = 0.0
+        if count:
+            self._after_declaration(self._new)
         if self.params.use_motion and nu is not None and nu_dot_meas is not None:
             nu_a = np.ascontiguousarray(nu, dtype=np.float64)
             acc = np.ascontiguousarray(nu_dot_meas, dtype=np.float64)
@@ -845,16 +1050,26 @@ class FaultDetector:
                     f"nu, nu_dot_meas and eta must have shape (6,), got {nu_a.shape}, "
                     f"{acc.shape} and {eta_a.shape}"
                 )
-            cm = _motion_kernel(
+            _motion_kernel(
                 eta_a, nu_a, acc, self._e, self._e_prev, self._f_prev, self._ws, self._theta,
-                self._pmat, self._K, self._minv_k, self._pv, self._q, self._r, self._pcap,
-                self._mst, self._kind, self._source, self._health, self._mtimer, self._cs,
-                self._cs_max, self._base,
-                self._bn, self._wtimer_m, self._lo, self._hi, self._dp, self._new_m, self._wd_m,
+                self._pmat, self._minv_k, self._pv, self._q, self._r, self._pcap, self._mst,
+            )
+            _glr_update(
+                eta_a, acc, self._e, self._e_prev, self._e_f, self._e_s, self._ws, self._hv,
+                self._xk, self._pk, self._qk, self._sig, self._ssum, self._isum, self._age,
+                self._minv_k, self._pv, self._r, self._base, self._health, self._kind,
+                self.params.plant_error_band, self.dt, self._onset_every, self._mst,
+            )
+            cm = _glr_decide(
+                self._sig, self._ssum, self._isum, self._age, self._xk, self._pk, self._e,
+                self._kind, self._source, self._health, self._base, self._bn, self._theta,
+                self._pmat, self._snap, self._mtimer, self._wtimer_m, self._glr, self._delta,
+                self._lo, self._hi, self._dp, self._mst, self._new_m, self._wd_m,
             )
             if cm:
                 new = new | self._new_m
                 count += cm
+                self._after_declaration(self._new_m)
             if self._wd_m.any():
                 wd = np.where(wd > 0, wd, self._wd_m)
                 n_wd = 1
@@ -876,6 +1091,38 @@ class FaultDetector:
             )
         self._detections.extend(out)
         return out
+
+    def _after_declaration(self, declared: NDArray[np.int64]) -> None:
+        """A declaration (either path) changed the believed effectiveness: the fault
+        signatures start afresh after ``motion_holdoff_s``; the Kalman effectiveness of each
+        thruster just ``declared`` (6,) restarts at its declared health and those of the
+        healthy ones roll back ``_BASELINE_DELAY_S`` (a fresh fault it absorbed before it was
+        suspected); the no-fault filter refines the
+        deficit of each declared degraded thruster (a random walk from 0), and the load moves to
+        the other thrusters: their baselines are trusted again only after ``baseline_learn_s``
+        of new samples (the absolute allowance until then)."""
+        self._mst[1] = self.params.motion_holdoff_s
+        n = self.n_thrusters
+        for i in range(n):
+            if declared[i]:  # the Kalman effectiveness restarts at the
+                self._theta[i] = self._base[i] * self._health[i] - 1.0  # declared health
+                self._pmat[i, :] = 0.0
+                self._pmat[:, i] = 0.0
+                self._pmat[i, i] = _DECLARED_PRIOR_STD**2
+            elif self._kind[i] == 0 and self._snap[0, i] > 0.0:  # rolled back
+                self._theta[i] = self._snap[0, i] - 1.0
+                self._base[i] = self._snap[0, i]
+        self._sig[:] = 0.0
+        self._ssum[:] = 0.0
+        self._isum[:] = 0.0
+        for i in range(n):
+            refine = self._kind[i] == 1
+            if refine and self._qk[i] == 0.0:
+                _hold_deficit(self._xk, self._pk, i, _DECLARED_PRIOR_STD**2)
+            elif not refine:
+                _hold_deficit(self._xk, self._pk, i, 0.0)
+            self._qk[i] = _DECLARED_DRIFT**2 * self.dt if refine else 0.0
+        self._bn[self._kind == 0] = 0.0
 
     def _record_withdrawals(self, t: float, wd: NDArray[np.int64]) -> None:
         """Append a :class:`Withdrawal` per nonzero entry of ``wd`` (1: a degraded declaration,
@@ -915,6 +1162,19 @@ class FaultDetector:
     def motion_effectiveness_std(self) -> NDArray[np.float64]:
         """Standard deviation of :attr:`motion_effectiveness` (6,)."""
         return np.sqrt(np.diag(self._pmat)[: self.n_thrusters])
+
+    @property
+    def motion_deficit(self) -> NDArray[np.float64]:
+        """Per thruster (6,): the motion path's estimated relative thrust deficit ``delta``
+        (against the believed effectiveness) of the single-fault hypothesis with the largest
+        likelihood ratio (0 for declared thrusters)."""
+        return self._delta.copy()
+
+    @property
+    def motion_likelihood_ratio(self) -> NDArray[np.float64]:
+        """Per thruster (6,): the generalised likelihood ratio statistic (chi^2 units) of its
+        single-fault hypothesis against no fault, the larger of the two memories."""
+        return self._glr.copy()
 
     @property
     def disturbance_estimate(self) -> NDArray[np.float64]:
