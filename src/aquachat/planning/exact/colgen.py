@@ -58,12 +58,13 @@ import numpy as np
 from aquachat.planning.exact.problem import Problem
 from aquachat.planning.exact.trip_bound import TripPool, solve_pool_lp, trip_pool
 
-__all__ = ["GRIDS", "ColgenResult", "colgen_trip_bound", "trip_angle_bounds"]
+__all__ = ["GRIDS", "RAISE_PER_ROUND", "ColgenResult", "colgen_trip_bound", "trip_angle_bounds"]
 
 #: Cells per circle of the angle bounds, coarse to fine (a column is raised one at a time).
-GRIDS = (16, 64)
+GRIDS = (16, 128)
 _TOL = 1e-7  # reduced cost (m) below which a column prices out
-_MAX_ADD = 3000  # most columns entering the master per round
+#: Most columns raised (and entering the master) per pricing round.
+RAISE_PER_ROUND = 500
 _SAFETY = 1e-9  # relative safety off every bound (floating point)
 
 
@@ -142,24 +143,38 @@ def _arc_dist_table(cx: float, cy: float, r: float, G: int, px: np.ndarray, py: 
 def _pair_cells(ax: float, ay: float, bx: float, by: float, r: float, G: int,
                 gap: float) -> np.ndarray:
     """``[g, h]``: lower bound (m) of the horizontal distance between cell ``g`` of circle
-    ``a`` and cell ``h`` of circle ``b`` (module docstring)."""
-    eps = 2.0 * r * math.sin(math.pi / (2.0 * G))
+    ``a`` and cell ``h`` of circle ``b`` (module docstring): exact for disjoint circles,
+    else the point-to-arc distance less ``eps``."""
     pax = np.empty(G)
     pay = np.empty(G)
     pbx = np.empty(G)
     pby = np.empty(G)
+    disjoint = gap > 0.0
+    shift = math.pi / G if disjoint else 0.0  # cell edges (upper edge of cell g), or centres
     for g in range(G):
-        th = 2.0 * math.pi * g / G
+        th = 2.0 * math.pi * g / G + shift
         pax[g], pay[g] = ax + r * math.cos(th), ay + r * math.sin(th)
         pbx[g], pby[g] = bx + r * math.cos(th), by + r * math.sin(th)
-    to_b = np.empty((G, G))  # [g, h]: cell g of a to the centre point h of b
-    to_a = np.empty((G, G))  # [h, g]: cell h of b to the centre point g of a
-    _arc_dist_table(ax, ay, r, G, pbx, pby, to_b)
-    _arc_dist_table(bx, by, r, G, pax, pay, to_a)
+    to_b = np.empty((G, G))  # [h, e]: point e of a to cell h of b
+    to_a = np.empty((G, G))  # [g, e]: point e of b to cell g of a
+    _arc_dist_table(bx, by, r, G, pax, pay, to_b)
+    _arc_dist_table(ax, ay, r, G, pbx, pby, to_a)
     out = np.empty((G, G))
+    if not disjoint:
+        eps = 2.0 * r * math.sin(math.pi / (2.0 * G))
+        for g in range(G):
+            for h in range(G):
+                out[g, h] = max(gap, to_a[g, h] - eps, to_b[h, g] - eps, 0.0)
+        return out
+    # disjoint circles: the distance between two arcs is least on an edge of the cell pair
+    # (point to arc, exact) or at the circles' nearest points (the only interior minimum)
     for g in range(G):
         for h in range(G):
-            out[g, h] = max(gap, to_b[g, h] - eps, to_a[h, g] - eps, 0.0)
+            v = min(to_b[h, g], to_b[h, (g - 1) % G], to_a[g, h], to_a[g, (h - 1) % G])
+            out[g, h] = max(v, gap)
+    ga = int(math.floor((math.atan2(by - ay, bx - ax) / (2.0 * math.pi)) * G + 0.5)) % G
+    hb = int(math.floor((math.atan2(ay - by, ax - bx) / (2.0 * math.pi)) * G + 0.5)) % G
+    out[ga, hb] = gap
     return out
 
 
@@ -217,7 +232,7 @@ def _dp_columns(cols: np.ndarray, size: np.ndarray, src: np.ndarray, todo: np.nd
                     for h in range(G):
                         low = np.inf
                         for g in range(G):
-                            hv = pair[q, h, g] if flip else pair[q, g, h]
+                            hv = float(pair[q, h, g] if flip else pair[q, g, h])
                             v = V[g] + (hv if dz2 == 0.0 else math.sqrt(hv * hv + dz2))
                             if v < low:
                                 low = v
@@ -276,11 +291,13 @@ class _AngleBounds:
                 self.end_cells[j, d] = _point_cells(cx, cy, r, G, st[:, 0], st[:, 1], st_z,
                                                     self.z_out[j, d])
         self.pair_of = np.full((n, n), -1, dtype=np.int64)
-        self.pair = np.empty((0, G, G))
+        self.pair = np.empty((0, G, G), dtype=np.float32)
+        self.n_pairs = 0
 
     def ensure_pairs(self, cols: np.ndarray) -> None:
         """Make the cell tables of every circle pair within the trips ``cols`` (rows, -1
-        padded)."""
+        padded). Stored as float32 rounded down (one step toward -inf), so still bounds; the
+        store grows geometrically."""
         need = set()
         for t1 in range(cols.shape[1]):
             for t2 in range(t1 + 1, cols.shape[1]):
@@ -291,14 +308,20 @@ class _AngleBounds:
                 need.update(zip(lo[fresh].tolist(), hi[fresh].tolist(), strict=True))
         if not need:
             return
-        base = self.pair.shape[0]
-        new = np.empty((len(need), self.G, self.G))
+        base = self.n_pairs
+        if base + len(need) > self.pair.shape[0]:
+            grown = np.empty((max(2 * self.pair.shape[0], base + len(need), 64), self.G,
+                              self.G), dtype=np.float32)
+            grown[:base] = self.pair[:base]
+            self.pair = grown
+        down = np.float32(-np.inf)
         for q, (a, b) in enumerate(sorted(need)):
             (ax, ay), (bx, by) = self.xy[a], self.xy[b]
             gap = max(math.hypot(ax - bx, ay - by) - 2.0 * self.r, 0.0)
-            new[q] = _pair_cells(ax, ay, bx, by, self.r, self.G, gap)
+            table = _pair_cells(ax, ay, bx, by, self.r, self.G, gap)
+            self.pair[base + q] = np.nextafter(table.astype(np.float32), down)
             self.pair_of[a, b] = self.pair_of[b, a] = base + q
-        self.pair = np.concatenate([self.pair, new]) if base else new
+        self.n_pairs = base + len(need)
 
 
 def trip_angle_bounds(P: Problem, pool: TripPool, columns: np.ndarray, G: int,
@@ -448,22 +471,27 @@ def colgen_trip_bound(P: Problem, check: Callable[[], bool] | None = None,
 
 def _price(P: Problem, pool: TripPool, st: _State, y: np.ndarray,
            tables: list[_AngleBounds], over: Callable[[], bool]) -> int | None:
-    """Price the whole pool at duals ``y``: raise columns with a negative reduced cost grid
-    by grid (most negative first), then add to the master those at the finest grid that
-    still price out. Returns how many entered (0: none prices out), None when out of
-    time."""
+    """Price the whole pool at duals ``y``: raise the (at most :data:`RAISE_PER_ROUND`)
+    columns with the most negative reduced costs one grid at a time while they still price
+    out, then add to the master those at the finest grid that do. Returns how many entered
+    (0: no column of the pool prices out), None when out of time."""
     top = len(GRIDS)
+    rc = st.cost - pool.A.T @ y
+    neg = np.flatnonzero((rc < -_TOL) & ~st.in_master)
+    if neg.size == 0:
+        return 0
+    chosen = neg[np.argsort(rc[neg])][:RAISE_PER_ROUND]
     while True:
-        rc = st.cost - pool.A.T @ y
-        neg = np.flatnonzero((rc < -_TOL) & ~st.in_master)
-        if neg.size == 0:
-            return 0
-        low = neg[st.level[neg] < top]
+        low = chosen[st.level[chosen] < top]
         if low.size == 0:
-            order = neg[np.argsort(rc[neg])][:_MAX_ADD]
-            st.in_master[order] = True
-            return int(order.size)
+            break
         if over():
             return None
-        order = low[np.argsort(rc[low])][:20_000]
-        _raise(P, pool, st, order, tables)
+        _raise(P, pool, st, low, tables)
+        rc_low = st.cost[low] - pool.A[:, low].T @ y
+        chosen = np.concatenate([chosen[st.level[chosen] >= top], low[rc_low < -_TOL]])
+    enter = chosen[st.cost[chosen] - pool.A[:, chosen].T @ y < -_TOL]
+    if enter.size == 0:  # all chosen were raised out of pricing: look again at the pool
+        return _price(P, pool, st, y, tables, over)
+    st.in_master[enter] = True
+    return int(enter.size)
