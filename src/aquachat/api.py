@@ -273,7 +273,7 @@ def plan(
     llm: str | None = None,
     time_limit_s: float = 10.0,
     memory_limit_mb: float | None = None,
-    objective: str = "distance",
+    objective: str | None = None,
     **options: Any,
 ) -> PlanResult:
     """Turn an instruction into a validated plan.
@@ -298,11 +298,14 @@ def plan(
         Exact planner memory budget, MiB (``approach="exact"`` only; None: 2048). A world even
         the planner's scale mode cannot plan within it is refused (:class:`InputError`,
         ``param="memory_limit_mb"``).
-    objective : {"distance", "makespan", "energy"}
-        What the exact planner minimises after the fewest dockings: total travel (default),
-        mission completion time in the executor's timing model, or fleet energy
-        (``approach="exact"`` only for another than distance; :class:`InputError`,
-        ``param="objective"``, for an unknown one).
+    objective : {"makespan", "distance", "energy"}, optional
+        What the exact planner minimises after the fewest dockings: mission completion time in
+        the executor's timing model (None: the default,
+        :data:`~aquachat.planning.exact.objective.DEFAULT_OBJECTIVE` = ``"makespan"``), total
+        travel (``"distance"``, the paper's measure) or fleet energy. Makespan and energy are
+        for ``approach="exact"`` only (:class:`InputError`, ``param="objective"``, for them
+        with another approach or for an unknown objective). ``result.exact.optimal`` means
+        optimal at the nominal standoff (``result.exact.optimal_at``).
     **options
         Passed to the approach (e.g. ``intent=`` to plan a given intent).
 
@@ -329,16 +332,17 @@ def plan(
             raise InputError(f"memory_limit_mb: value {memory_limit_mb!r}: must be a finite "
                              "number > 0 MiB", param="memory_limit_mb")
         options["memory_limit_mb"] = memory_limit_mb
-    if objective != "distance":
+    if objective is not None:
         from aquachat.planning.exact.objective import OBJECTIVES
 
         if objective not in OBJECTIVES:
             raise InputError(f"objective: value {objective!r}: must be one of "
                              f"{', '.join(OBJECTIVES)}", param="objective")
-        if approach != "exact":
+        if approach == "exact":
+            options["objective"] = objective
+        elif objective != "distance":
             raise InputError(f"objective: applies to the exact approach only, not "
                              f"{approach!r}", param="objective")
-        options["objective"] = objective
     if llm is not None:
         from aquachat.llm import make_client
 

@@ -17,11 +17,12 @@ from aquachat.planning.interpret import interpret
 from aquachat.planning.plan import InspectNet, MoveTo, Plan, RovPlan
 
 
+@pytest.mark.parametrize("objective", ["distance", "makespan"])  # the paper's, the default
 @pytest.mark.parametrize("case_id", list(PLANNING_CASES))
-def test_exact_planner_meets_every_case(case_id):
+def test_exact_planner_meets_every_case(case_id, objective):
     case = get_case(case_id)
     world = case.scenario()
-    plan = plan_exact(world, case.intent(world)).plan
+    plan = plan_exact(world, case.intent(world), objective=objective).plan
     verdict = check_case(case, plan)
     assert verdict.ok, verdict.problems
     # the offline interpreter reads the verbatim instruction as the column implies
@@ -65,7 +66,8 @@ def test_column_checks_can_fail():
     # planner minimises dockings first), and the column check catches it
     s2 = get_case("s2")
     s2_world = s2.scenario()
-    plan = plan_exact(s2_world, s2.intent(s2_world), minimize_dockings=False).plan
+    plan = plan_exact(s2_world, s2.intent(s2_world), minimize_dockings=False,
+                      objective="distance").plan
     assert any(intermediate_dockings(plan, r) for r in plan)
     verdict = check_case(s2, plan)
     assert verdict.valid and not verdict.meets_case

@@ -31,3 +31,15 @@ def test_bench_planner_refuses_unknown_objective() -> None:
     got = CliRunner().invoke(app, ["bench", "planner", "--objective", "speed", "--seeds", "0",
                                    "--no-large"])
     assert got.exit_code == 2
+
+
+def test_bench_planner_defaults_to_makespan_and_distance_at_the_nominal_standoff() -> None:
+    got = CliRunner().invoke(app, ["bench", "planner", "--json", "--seeds", "0", "--no-large"])
+    assert got.exit_code == 0, got.output
+    rows = json.loads(got.output)
+    assert [r["objective"] for r in rows[:2]] == ["makespan", "distance"]
+    assert len(rows) == 2 * 9
+    for r in rows:
+        assert KEYS <= set(r)
+        assert r["optimal"] and r["optimal_at"] == {"standoff_m": 3.0}
+        assert r["unit"] == ("s" if r["objective"] == "makespan" else "m")

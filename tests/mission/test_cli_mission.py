@@ -114,6 +114,7 @@ def test_mission_plans_and_flies_an_instruction(files: tuple[Path, Path], tmp_pa
     assert rec.complete and rec.summary["success"] is True
     assert sorted(rec.summary["cages_inspected"]) == ["cage_1", "cage_2"]
     assert "mission succeeded" in res.stdout
+    assert "objective makespan: " in res.stdout  # the default, planned on the run's timing
 
 
 def test_mission_refuses_an_unknown_cage(files: tuple[Path, Path], tmp_path: Path) -> None:

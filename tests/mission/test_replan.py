@@ -62,7 +62,8 @@ def fault_run() -> MissionResult:
     """Paper-final world, exact plan, quick helix: ROV1 loses thruster 2 at 70 s (during its
     first helix; still 4-DOF) and thruster 4 at 100 s (no longer 4-DOF)."""
     world = builtin_scenario("paper-final")
-    plan = plan_exact(world).plan
+    # the least-distance plan (the paper's): the fault times are chosen for its timeline
+    plan = plan_exact(world, objective="distance").plan
     assert plan["ROV1"].inspected  # ROV1 has work when the faults come
     faults = [parse_fault("ROV1:T2@70s"), parse_fault("ROV1:T4@100s")]
     return run_mission(world, plan, faults=faults, rng=np.random.default_rng(11),

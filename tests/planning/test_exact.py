@@ -74,11 +74,18 @@ def _check_common(res: ExactResult, sc: Scenario, intent: MissionIntent) -> None
                 assert a.z == (cage.net_top if top else cage.net_bottom)
 
 
+#: The paper's measure (distance, explicit) and the planner's default (makespan): every CASES.md
+#: "a correct plan" column holds under both.
+OBJECTIVES_CHECKED = ("distance", "makespan")
+
+
+@pytest.mark.parametrize("objective", OBJECTIVES_CHECKED)
 @pytest.mark.parametrize("case", sorted(PROMPT_CASES))
-def test_prompt_cases(case: int) -> None:
+def test_prompt_cases(case: int, objective: str) -> None:
     sc, intent = PROMPT_CASES[case]
-    res = plan_exact(sc, intent)
+    res = plan_exact(sc, intent, objective=objective)
     _check_common(res, sc, intent)
+    assert res.objective == objective
     assert res.optimal and res.method == "exact"
     ins = res.plan.inspected
     assert sorted(ins["ROV1"] + ins["ROV2"]) == sorted(sc.cage_ids)
@@ -113,23 +120,26 @@ PROMPT_TEXT = {
 }
 
 
+@pytest.mark.parametrize("objective", OBJECTIVES_CHECKED)
 @pytest.mark.parametrize("case", sorted(PROMPT_TEXT))
-def test_prompt_cases_through_the_interpreter(case: int) -> None:
+def test_prompt_cases_through_the_interpreter(case: int, objective: str) -> None:
     interpret = pytest.importorskip("aquachat.planning.interpret").interpret
     sc, direct = PROMPT_CASES[case]
     intent = interpret(PROMPT_TEXT[case], sc)
-    res = plan_exact(sc, intent)
+    res = plan_exact(sc, intent, objective=objective)
     _check_common(res, sc, intent)
     assert res.optimal
-    ref = plan_exact(sc, direct)
+    ref = plan_exact(sc, direct, objective=objective)
     assert res.total_distance_m == pytest.approx(ref.total_distance_m, rel=1e-9)
+    assert res.objective_value == pytest.approx(ref.objective_value, rel=1e-9)
 
 
+@pytest.mark.parametrize("objective", OBJECTIVES_CHECKED)
 @pytest.mark.parametrize("sid", ["paper-s1", "paper-s2", "paper-s3", "paper-s4", "paper-final"])
-def test_scenario_cases(sid: str) -> None:
+def test_scenario_cases(sid: str, objective: str) -> None:
     sc = builtin_scenario(sid)
     intent = MissionIntent.inspect_all(sc, "Inspect all fish nets.")
-    res = plan_exact(sc, intent)
+    res = plan_exact(sc, intent, objective=objective)
     _check_common(res, sc, intent)
     assert res.optimal
     ins = res.plan.inspected
@@ -157,9 +167,24 @@ def test_status_fields_and_explanation() -> None:
     assert "ROV1 (40 %" in res.explanation and "proven optimal" in res.explanation
 
 
-def test_deterministic() -> None:
-    a = plan_exact(W0, MissionIntent(cages=W0.cage_ids))
-    b = plan_exact(W0, MissionIntent(cages=W0.cage_ids))
+@pytest.mark.parametrize("objective", OBJECTIVES_CHECKED)
+def test_optimality_is_stated_at_the_nominal_standoff(objective: str) -> None:
+    """Issue 14: the validator accepts 3.0 +- 0.1 m, the proof holds on the 3.0 m circle only,
+    and every statement of optimality says so."""
+    res = plan_exact(W0, objective=objective)
+    assert res.optimal and res.standoff_m == W0.rules.standoff == 3.0
+    assert res.optimal_at == {"standoff_m": 3.0}
+    assert res.optimality == "optimal at the nominal standoff 3.0 m"
+    assert "proven optimal at the nominal standoff 3.0 m" in res.explanation
+    assert "proven optimal (" not in res.explanation and "proven optimal." not in res.explanation
+    forced = plan_exact(W0, objective=objective, time_limit_s=1e-9)
+    assert not forced.optimal and forced.optimality == "not proven optimal"
+
+
+@pytest.mark.parametrize("objective", OBJECTIVES_CHECKED)
+def test_deterministic(objective: str) -> None:
+    a = plan_exact(W0, MissionIntent(cages=W0.cage_ids), objective=objective)
+    b = plan_exact(W0, MissionIntent(cages=W0.cage_ids), objective=objective)
     assert a.plan == b.plan and a.plan.to_paper_json() == b.plan.to_paper_json()
     assert a.total_distance_m == b.total_distance_m and a.lower_bound_m == b.lower_bound_m
 
@@ -270,7 +295,8 @@ def _brute_force(sc: Scenario) -> tuple[float, float]:
 @pytest.mark.parametrize("min_dockings", [False, True])
 def test_optimal_against_brute_force(world: str, min_dockings: bool) -> None:
     sc = TINY if world == "tiny" else TINY_DOCK
-    res = plan_exact(sc, None, minimize_dockings=min_dockings)
+    # the brute force is of total distance: the distance objective, explicitly
+    res = plan_exact(sc, None, minimize_dockings=min_dockings, objective="distance")
     intent = MissionIntent.inspect_all(sc)
     _check_common(res, sc, intent)
     assert res.optimal
@@ -284,9 +310,9 @@ def test_optimal_against_brute_force(world: str, min_dockings: bool) -> None:
 
 
 def test_heuristic_bound_is_below_the_optimum(monkeypatch: pytest.MonkeyPatch) -> None:
-    exact = plan_exact(W0, None)
+    exact = plan_exact(W0, None, objective="distance")  # distance bounds and optimum
     monkeypatch.setattr(exact_planner, "EXACT_MAX_SEQUENCES", 0)
-    heur = plan_exact(W0, None, time_limit_s=2.0)
+    heur = plan_exact(W0, None, time_limit_s=2.0, objective="distance")
     assert heur.method == "heuristic" and not heur.optimal
     _check_common(heur, W0, MissionIntent.inspect_all(W0))
     assert heur.lower_bound_m <= exact.lower_bound_m + 1e-9
@@ -344,11 +370,26 @@ def test_move_cost_per_metre_is_respected() -> None:
 
 def test_idle_rov_only_docks() -> None:
     intent = MissionIntent(cages=W0.cage_ids, idle_rovs=("ROV1",))
-    res = plan_exact(W0, intent)
+    res = plan_exact(W0, intent, objective="distance")  # no soft-rule warning: distance
     _check_common(res, W0, intent)
     assert res.plan.inspected["ROV1"] == ()
     assert len(res.plan["ROV1"].actions) == 1
     assert sorted(res.plan.inspected["ROV2"]) == sorted(W0.cage_ids)
+
+
+def test_idle_rov_only_docks_under_the_default_makespan() -> None:
+    """The default objective keeps the idle ROV idle; the busy ROV, which finishes last, takes
+    the station nearest its last cage, so the soft rule on the total final-docking distance
+    (RULES section 4) warns, and nothing else does."""
+    intent = MissionIntent(cages=W0.cage_ids, idle_rovs=("ROV1",))
+    res = plan_exact(W0, intent)
+    assert res.objective == "makespan" and res.optimal
+    rep = validate_plan(res.plan, W0, intent)
+    assert rep.valid and [f.rule for f in rep.findings] == ["docking_distance"]
+    assert res.plan.inspected["ROV1"] == () and len(res.plan["ROV1"].actions) == 1
+    assert sorted(res.plan.inspected["ROV2"]) == sorted(W0.cage_ids)
+    by_distance = plan_exact(W0, intent, objective="distance")
+    assert res.makespan_s <= by_distance.makespan_s * (1 + 1e-9)
 
 
 def test_more_rovs_than_stations_share_stations() -> None:
@@ -442,12 +483,12 @@ def test_heuristic_close_to_exact_on_mid_size() -> None:
     """On a 3 x 6 x 2 world the heuristic (forced) finds a plan within 15 % of the proven
     optimum, and its assignment bound stays below that optimum."""
     sc = random_instance(np.random.default_rng(0), n_rovs=3, n_cages=6, n_stations=2)
-    exact = plan_exact(sc, None)
+    exact = plan_exact(sc, None, objective="distance")  # the distance optimum and bound
     assert exact.optimal
     old = exact_planner.EXACT_MAX_SEQUENCES
     try:
         exact_planner.EXACT_MAX_SEQUENCES = 0
-        heur = plan_exact(sc, None, time_limit_s=2.0)
+        heur = plan_exact(sc, None, time_limit_s=2.0, objective="distance")
     finally:
         exact_planner.EXACT_MAX_SEQUENCES = old
     assert heur.method == "heuristic"
@@ -470,7 +511,7 @@ def test_heuristic_bounds_below_exact_optimum(seed: int) -> None:
     sc = random_instance(np.random.default_rng(seed), n_rovs=3, n_cages=5, n_stations=2,
                          battery_range=(30.0, 60.0))
     intent = MissionIntent.inspect_all(sc)
-    best = plan_exact(sc, intent, minimize_dockings=False)
+    best = plan_exact(sc, intent, minimize_dockings=False, objective="distance")
     assert best.optimal
     P = Problem(sc, intent)
     # a clock that never reaches the deadline: the LP runs until no cut is violated
@@ -480,7 +521,9 @@ def test_heuristic_bounds_below_exact_optimum(seed: int) -> None:
         assert 0.0 <= b <= best.total_distance_m + 1e-9
 
 
-def test_incapable_rov_gets_its_nearest_station_even_when_sharing_would_be_shorter():
+@pytest.mark.parametrize("objective", OBJECTIVES_CHECKED)
+def test_incapable_rov_gets_its_nearest_station_even_when_sharing_would_be_shorter(
+        objective: str) -> None:
     """Distance alone would send crippled ROV1 to the slightly farther station so healthy ROV2
     can end near its last cage; rule 6 puts the crippled vehicle first."""
     from aquachat.planning.docking import forced_stations
@@ -497,7 +540,7 @@ def test_incapable_rov_gets_its_nearest_station_even_when_sharing_would_be_short
                  {"id": "ROV2", "position": [25.0, 5.0, -1.0], "battery": 100}],
     })
     assert forced_stations(sc)["ROV1"][0] == "docking_station_1"
-    res = plan_exact(sc, MissionIntent.inspect_all(sc))
+    res = plan_exact(sc, MissionIntent.inspect_all(sc), objective=objective)
     assert res.plan["ROV1"].final_target == "docking_station_1"
     assert res.plan["ROV2"].final_target == "docking_station_2"
     assert validate_plan(res.plan, sc).valid

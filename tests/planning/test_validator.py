@@ -714,10 +714,29 @@ def test_exact_planner_plans_pass_with_consistent_distance(sid):
     from aquachat.planning.exact import plan_exact  # a broken planner fails here, never skips
 
     sc = builtin_scenario(sid)
-    res = plan_exact(sc, MissionIntent.inspect_all(sc), time_limit_s=5.0)
+    # the least-distance plan (the paper's measure, explicit: the planner's default is makespan)
+    res = plan_exact(sc, MissionIntent.inspect_all(sc), time_limit_s=5.0, objective="distance")
     rep = validate_plan(res.plan, sc, reference_distance_m=res.total_distance_m)
     assert rep.valid and rep.findings == (), rep.to_text(details=True)
     assert rep.total_distance_m == pytest.approx(res.total_distance_m, rel=1e-9)
     # a plan 1 m longer than the reference gets the optimality warning
     worse = validate_plan(res.plan, sc, reference_distance_m=res.total_distance_m - 1.0)
     assert [f.rule for f in worse.findings] == ["optimality"]
+
+
+#: Paper worlds whose least-makespan plan breaks the soft rule on the total final-docking
+#: distance: the ROV that finishes last takes the station nearest its last cage.
+MAKESPAN_DOCKING_WARNING = {"paper-w4"}
+
+
+@pytest.mark.parametrize("sid", ["paper-w0", "paper-w4", "paper-s1", "paper-s4", "paper-final"])
+def test_default_makespan_plans_pass_with_consistent_distance(sid):
+    from aquachat.planning.exact import plan_exact
+
+    sc = builtin_scenario(sid)
+    res = plan_exact(sc, MissionIntent.inspect_all(sc), time_limit_s=5.0)
+    assert res.objective == "makespan"
+    rep = validate_plan(res.plan, sc)
+    expected = ["docking_distance"] if sid in MAKESPAN_DOCKING_WARNING else []
+    assert rep.valid and [f.rule for f in rep.findings] == expected, rep.to_text(details=True)
+    assert rep.total_distance_m == pytest.approx(res.total_distance_m, rel=1e-9)

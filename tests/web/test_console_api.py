@@ -237,6 +237,8 @@ def test_exact_plan_is_shown_with_two_paths_findings_and_the_paper_json(
     assert set(proposal["plan_json"]) == {"ROV1", "ROV2"}
     assert proposal["rows"][0]["rov"] == "ROV1" and proposal["rows"][0]["index"] == 0
     assert proposal["exact"]["optimal"] is True
+    assert proposal["exact"]["objective"] == "makespan"  # the planner's default
+    assert proposal["exact"]["optimal_at"] == {"standoff_m": 3.0}
     doc = client.get("/api/download/plan.json")
     assert doc.status_code == 200 and json.loads(doc.content) == proposal["plan_json"]
     hap_feedback = client.post("/api/decision", json={"action": "revise", "feedback": "x"})

@@ -6,7 +6,7 @@ import time
 
 from aquachat.approaches.base import PlannerInternalError, PlanResult
 from aquachat.planning.exact import plan_exact
-from aquachat.planning.exact.objective import TimingModel
+from aquachat.planning.exact.objective import DEFAULT_OBJECTIVE, TimingModel
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.interpret import interpret_with_notes
 from aquachat.planning.validator import validate_plan
@@ -22,7 +22,7 @@ def plan_with_exact(
     intent: MissionIntent | None = None,
     time_limit_s: float = 10.0,
     memory_limit_mb: float | None = None,
-    objective: str = "distance",
+    objective: str = DEFAULT_OBJECTIVE,
     timing: TimingModel | None = None,
 ) -> PlanResult:
     """Read the instruction with the rule-based interpreter, plan it exactly, validate it.
@@ -38,8 +38,10 @@ def plan_with_exact(
         Exact planner time limit (s).
     memory_limit_mb : float, optional
         Exact planner memory budget (MiB); None: its default.
-    objective : {"distance", "makespan", "energy"}
-        What the exact planner minimises after the dockings (default distance).
+    objective : {"makespan", "distance", "energy"}
+        What the exact planner minimises after the dockings (default makespan,
+        :data:`~aquachat.planning.exact.objective.DEFAULT_OBJECTIVE`; ``"distance"`` is the
+        paper's measure).
     timing : TimingModel, optional
         Timing model of the makespan and energy objectives (default: the executor's defaults).
 

@@ -330,7 +330,8 @@ InstructionPlanner = Callable[[Scenario, str], "Plan | dict | str"]
 
 
 def offline_planner(world: Scenario, instruction: str) -> Plan:
-    """The offline default: rule-based interpreter, then the exact planner.
+    """The offline default: rule-based interpreter, then the exact planner by total travel
+    distance (the paper's measure).
 
     Raises
     ------
@@ -340,7 +341,9 @@ def offline_planner(world: Scenario, instruction: str) -> Plan:
     from aquachat.planning.exact import plan_exact
     from aquachat.planning.interpret import interpret
 
-    return plan_exact(world, interpret(instruction, world)).plan
+    # CASES.md and the paper measure plans by total travel: reproduce their figures with the
+    # distance objective, not the planner's default (makespan).
+    return plan_exact(world, interpret(instruction, world), objective="distance").plan
 
 
 @dataclass(frozen=True)

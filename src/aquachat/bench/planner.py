@@ -17,6 +17,7 @@ import numpy as np
 
 from aquachat.planning.exact import plan_exact
 from aquachat.planning.exact.instances import random_instance
+from aquachat.planning.exact.objective import DEFAULT_OBJECTIVE
 from aquachat.planning.intent import MissionIntent
 from aquachat.world.models import Scenario
 
@@ -54,12 +55,13 @@ def planner_instances(seeds: int = 3, large: bool = True, large_seed: int = 2026
     return out
 
 
-def planner_record(inst: PlannerInstance, objective: str = "distance",
+def planner_record(inst: PlannerInstance, objective: str = DEFAULT_OBJECTIVE,
                    time_limit_s: float = 10.0) -> dict[str, object]:
     """``{"id", "rovs", "cages", "stations", "objective", "value", "lower_bound", "gap",
     "time_s", "optimal"}`` of one instance (value and bound in the objective's unit: m, s or
-    Wh; ``gap`` a fraction; ``time_s`` the wall time of :func:`plan_exact`), plus ``"unit"``
-    and ``"method"``."""
+    Wh; ``gap`` a fraction; ``time_s`` the wall time of :func:`plan_exact`), plus ``"unit"``,
+    ``"method"`` and ``"optimal_at"``: ``{"standoff_m": 3.0}``, where ``optimal`` and the bound
+    hold (the nominal standoff; the validator's tolerance band around it is not covered)."""
     t0 = time.perf_counter()
     res = plan_exact(inst.scenario, inst.intent, time_limit_s=time_limit_s, objective=objective)
     wall = time.perf_counter() - t0
@@ -68,7 +70,8 @@ def planner_record(inst: PlannerInstance, objective: str = "distance",
             "value": round(res.objective_value, 6),
             "lower_bound": round(res.objective_lower_bound, 6),
             "gap": round(res.objective_gap, 6), "time_s": round(wall, 4),
-            "optimal": bool(res.optimal), "unit": res.objective_unit, "method": res.method}
+            "optimal": bool(res.optimal), "unit": res.objective_unit, "method": res.method,
+            "optimal_at": res.optimal_at}
 
 
 def planner_records(instances: Sequence[PlannerInstance], objectives: Sequence[str],

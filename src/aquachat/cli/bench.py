@@ -176,13 +176,14 @@ def cases(
 
 @app.command("planner")
 def planner(
-    json_out: Annotated[bool, typer.Option("--json", help="Print one JSON record per instance: "
-                        "id, rovs, cages, stations, objective, value, lower_bound, gap, "
-                        "time_s, optimal.")] = False,
+    json_out: Annotated[bool, typer.Option("--json", help="Print one JSON record per instance "
+                        "and objective: id, rovs, cages, stations, objective, value, "
+                        "lower_bound, gap, time_s, optimal, optimal_at (optimal at the nominal "
+                        "standoff).")] = False,
     objective: Annotated[
         list[str] | None,
-        typer.Option("--objective", help="distance, makespan or energy (repeat for several); "
-                     "default distance."),
+        typer.Option("--objective", help="makespan, distance or energy (repeat for several); "
+                     "default makespan (the planner's default) and distance (the paper's)."),
     ] = None,
     seeds: Annotated[int, typer.Option("--seeds", min=0, help="Random 3x6x2 and 2x7x2 worlds "
                                        "per size.")] = 3,
@@ -192,11 +193,12 @@ def planner(
                                               "limit per instance (s).")] = 10.0,
 ) -> None:
     """The exact planner on the CASES.md cases and random worlds: value, proven lower bound,
-    gap and time per instance and objective."""
+    gap and time per instance and objective ("optimal" means optimal at the nominal
+    standoff)."""
     from aquachat.bench.planner import planner_instances, planner_records
-    from aquachat.planning.exact.objective import OBJECTIVES
+    from aquachat.planning.exact.objective import DEFAULT_OBJECTIVE, OBJECTIVES
 
-    objectives = list(objective) if objective else ["distance"]
+    objectives = list(objective) if objective else [DEFAULT_OBJECTIVE, "distance"]
     bad = [o for o in objectives if o not in OBJECTIVES]
     if bad:
         raise typer.BadParameter(f"unknown objective(s) {', '.join(bad)}; known: "
@@ -208,7 +210,8 @@ def planner(
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title="exact planner: value, lower bound, gap")
+    table = Table(title="exact planner: value, lower bound, gap (optimal: at the nominal "
+                  "standoff)")
     for col in ("id", "rovs x cages x stations", "objective", "value", "lower bound", "gap %",
                 "time s", "optimal", "method"):
         table.add_column(col)

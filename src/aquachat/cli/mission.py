@@ -40,7 +40,7 @@ from aquachat.cli.llm import (
     print_approach_summary,
     replanner_client,
 )
-from aquachat.cli.plan import ObjectiveOpt
+from aquachat.cli.plan import ObjectiveOpt, objective_line
 
 if TYPE_CHECKING:
     from aquachat.api import MissionRun
@@ -269,7 +269,7 @@ def mission_cmd(
         float, typer.Option("--time-limit", min=0.01, help="Planner time limit (s).")
     ] = 10.0,
     config_file: ConfigOpt = None,
-    objective: ObjectiveOpt = "distance",
+    objective: ObjectiveOpt = None,
     approach: ApproachOpt = "exact",
     llm: LLMOpt = None,
     transcript: TranscriptOpt = None,
@@ -301,8 +301,8 @@ def mission_cmd(
         settings = _run_settings(world, config_file, quick, seed, fault, conditions)
         if instruction is None:
             instruction = settings.instruction or world.instruction or "Inspect all fish nets."
-        if objective != "distance":  # the run's own timing (speeds, helix, recharge)
-            from aquachat.planning.exact.objective import TimingModel
+        if approach == "exact" and objective != "distance":  # makespan (default) or energy:
+            from aquachat.planning.exact.objective import TimingModel  # the run's own timing
 
             options["timing"] = TimingModel.from_settings(settings.mission)
         planned = api.plan(instruction, world, time_limit_s=time_limit, objective=objective,
@@ -316,6 +316,9 @@ def mission_cmd(
     if planned.intent is not None:
         out.print(f"[bold]{world.id}[/]: {describe_intent(planned.intent, world)}", markup=True)
     print_plan(planned.plan, planned.report)
+    if planned.exact is not None:
+        out.print(f"objective {planned.exact.objective}: {objective_line(planned.exact)}; "
+                  f"total travel {planned.exact.total_distance_m:.2f} m", markup=False)
     print_approach_summary(planned)
 
     def run(progress: Callable[[float, float], None], run_dir: Path) -> MissionRun:

@@ -27,10 +27,12 @@ from aquachat.cli.llm import (
 )
 
 if TYPE_CHECKING:
+    from aquachat.planning.exact import ExactResult
     from aquachat.planning.plan import Plan
     from aquachat.planning.validator import ValidationReport
 
-__all__ = ["TABLE_MAX_ACTIONS", "ObjectiveOpt", "plan_cmd", "register", "validate_cmd"]
+__all__ = ["TABLE_MAX_ACTIONS", "ObjectiveOpt", "objective_line", "plan_cmd", "register",
+           "validate_cmd"]
 
 #: Most plan actions printed as tables; a larger plan is summarised one line per ROV (the full
 #: plan with --json or --out): rich needs about 2 ms per table row.
@@ -41,9 +43,10 @@ TimeLimitOpt = Annotated[
                         "the best valid plan found by then (the output says when it stopped).")
 ]
 ObjectiveOpt = Annotated[
-    str, typer.Option("--objective", help="What the exact planner minimises after the fewest "
-                      "dockings: distance (total travel, default), makespan (mission "
-                      "completion time of the executor's timing model) or energy (fleet Wh).")
+    str | None, typer.Option("--objective", help="What the exact planner minimises after the "
+                             "fewest dockings: makespan (mission completion time of the "
+                             "executor's timing model; the default), distance (total travel, "
+                             "the paper's measure) or energy (fleet Wh).", show_default=False)
 ]
 MemoryLimitOpt = Annotated[
     float | None, typer.Option("--memory-limit-mb", min=1.0, help="Planner memory budget "
@@ -66,7 +69,7 @@ def plan_cmd(
     ] = None,
     time_limit: TimeLimitOpt = 10.0,
     memory_limit_mb: MemoryLimitOpt = None,
-    objective: ObjectiveOpt = "distance",
+    objective: ObjectiveOpt = None,
     approach: ApproachOpt = "exact",
     llm: LLMOpt = None,
     transcript: TranscriptOpt = None,
@@ -121,21 +124,32 @@ def plan_cmd(
     exact = result.exact
     if exact is not None:
         by_distance = exact.objective == "distance"
-        gap = "proven optimal" if exact.optimal and by_distance else f"gap {100 * exact.gap:.2f} %"
-        out.print(
-            f"total travel {exact.total_distance_m:.2f} m (lower bound "
-            f"{exact.lower_bound_m:.2f} m, {gap}), planned in {1000 * exact.wall_time_s:.1f} ms"
-        )
-        if exact.objective != "distance":
-            state = ("proven optimal" if exact.optimal
-                     else f"gap {100 * exact.objective_gap:.2f} %")
-            out.print(f"{exact.objective} {exact.objective_value:.2f} {exact.objective_unit} "
-                      f"(lower bound {exact.objective_lower_bound:.2f} "
-                      f"{exact.objective_unit}, {state})")
+        if not by_distance:
+            travel = f"not minimised; least-travel bound {exact.lower_bound_m:.2f} m"
+        else:
+            travel = (f"lower bound {exact.lower_bound_m:.2f} m, "
+                      + (f"proven {exact.optimality}" if exact.optimal
+                         else f"gap {100 * exact.gap:.2f} %"))
+        out.print(f"objective {exact.objective} (after the fewest dockings"
+                  + (", the default)" if objective is None and approach == "exact" else ")"),
+                  markup=False)
+        out.print(f"total travel {exact.total_distance_m:.2f} m ({travel}), planned in "
+                  f"{1000 * exact.wall_time_s:.1f} ms", markup=False)
+        if not by_distance:
+            out.print(f"{exact.objective} {objective_line(exact)}", markup=False)
         if exact.stopped_by:
             out.print(f"stopped by the {exact.stopped_by} ({exact.stopped_in}): the best valid "
                       f"plan found so far ({exact.method} mode), not proven optimal")
     print_approach_summary(result)
+
+
+def objective_line(exact: ExactResult) -> str:
+    """``"2429.41 s (lower bound 2429.41 s, proven optimal at the nominal standoff 3.0 m)"``:
+    the objective's value, bound and state (gap when not proven)."""
+    state = (f"proven {exact.optimality}" if exact.optimal
+             else f"gap {100 * exact.objective_gap:.2f} %")
+    return (f"{exact.objective_value:.2f} {exact.objective_unit} (lower bound "
+            f"{exact.objective_lower_bound:.2f} {exact.objective_unit}, {state})")
 
 
 def _print_plan_summary(plan: Plan, report: ValidationReport) -> None:

@@ -291,9 +291,14 @@ def plan_result_view(result: PlanResult, scenario: Scenario) -> dict[str, Any]:
         "report": None if result.report is None else report_view(result.report),
     }
     if result.exact is not None:
-        view["exact"] = {"total_distance_m": round(result.exact.total_distance_m, 3),
-                         "lower_bound_m": round(result.exact.lower_bound_m, 3),
-                         "gap": result.exact.gap, "optimal": result.exact.optimal}
+        ex = result.exact
+        view["exact"] = {"total_distance_m": round(ex.total_distance_m, 3),
+                         "lower_bound_m": round(ex.lower_bound_m, 3),
+                         "gap": ex.gap, "optimal": ex.optimal,
+                         "objective": ex.objective, "unit": ex.objective_unit,
+                         "objective_value": round(ex.objective_value, 3),
+                         "objective_gap": ex.objective_gap,
+                         "optimal_at": ex.optimal_at}
     return view
 
 

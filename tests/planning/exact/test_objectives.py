@@ -18,6 +18,7 @@ from aquachat.mission.config import MissionConfig
 from aquachat.planning.exact import plan_exact
 from aquachat.planning.exact.instances import random_instance
 from aquachat.planning.exact.objective import (
+    DEFAULT_OBJECTIVE,
     HOTEL_LOAD_W,
     OBJECTIVES,
     TimingModel,
@@ -138,7 +139,7 @@ def test_plan_exact_matches_brute_force(name: str, seed: int, n_cages: int) -> N
 
 def test_makespan_balances_the_fleet_on_paper_w0() -> None:
     sc = builtin_scenario("paper-w0")
-    by_distance = plan_exact(sc)
+    by_distance = plan_exact(sc, objective="distance")
     by_time = plan_exact(sc, objective="makespan")
     assert by_time.optimal and validate_plan(by_time.plan, sc).valid
     assert by_time.makespan_s < 0.8 * by_distance.makespan_s
@@ -146,16 +147,45 @@ def test_makespan_balances_the_fleet_on_paper_w0() -> None:
     assert _docks(by_time.plan) == _docks(by_distance.plan)
 
 
-@pytest.mark.parametrize("sid", ["paper-w0", "paper-w4", "paper-s1", "paper-s2", "paper-s3",
-                                 "paper-s4", "paper-final"])
-def test_default_objective_is_distance_and_unchanged(sid: str) -> None:
+#: Least total travel (m) of "Inspect all fish nets" per paper world (docs/BENCHMARKS.md, the
+#: paper's measure): what ``objective="distance"`` must keep giving.
+PAPER_DISTANCE_M = {"paper-w0": 151.96, "paper-w4": 152.21, "paper-s1": 151.96,
+                    "paper-s2": 163.35, "paper-s3": 163.35, "paper-s4": 179.63,
+                    "paper-final": 163.35}
+
+
+@pytest.mark.parametrize("sid", sorted(PAPER_DISTANCE_M))
+def test_default_objective_is_makespan_and_distance_is_unchanged(sid: str) -> None:
     sc = builtin_scenario(sid)
+    default, by_time = plan_exact(sc), plan_exact(sc, objective="makespan")
+    by_distance = plan_exact(sc, objective="distance")
+    assert DEFAULT_OBJECTIVE == "makespan"
+    assert default.objective == "makespan" and default.objective_unit == "s"
+    assert default.plan == by_time.plan and default.optimal
+    assert default.objective_value == pytest.approx(default.makespan_s, rel=1e-12)
+    assert _docks(default.plan) == _docks(by_distance.plan)  # dockings still first
+    assert default.makespan_s <= by_distance.makespan_s * (1 + 1e-9)
+    assert default.total_distance_m >= by_distance.total_distance_m * (1 - 1e-9)
+    # the distance objective, asked for explicitly, is what it was
+    assert by_distance.objective == "distance" and by_distance.objective_unit == "m"
+    assert by_distance.optimal
+    assert by_distance.total_distance_m == pytest.approx(PAPER_DISTANCE_M[sid], abs=0.005)
+    assert by_distance.objective_value == pytest.approx(by_distance.total_distance_m,
+                                                        rel=1e-12)
+    assert by_distance.objective_lower_bound == by_distance.lower_bound_m
+    assert by_distance.makespan_s > 0 and by_distance.energy_wh > 0
+
+
+def test_the_default_gives_both_rovs_of_paper_w0_work() -> None:
+    """Issue 14: by distance ROV1 takes four cages (with a docking) while ROV2 idles after one;
+    the default plan shares them and finishes sooner."""
+    sc = builtin_scenario("paper-w0")
     default, by_distance = plan_exact(sc), plan_exact(sc, objective="distance")
-    assert default.objective == "distance" and default.objective_unit == "m"
-    assert default.plan == by_distance.plan
-    assert default.objective_value == pytest.approx(default.total_distance_m, rel=1e-12)
-    assert default.objective_lower_bound == default.lower_bound_m
-    assert default.makespan_s > 0 and default.energy_wh > 0
+    assert sorted(len(c) for c in by_distance.plan.inspected.values()) == [1, 4]
+    assert all(len(c) >= 2 for c in default.plan.inspected.values())
+    assert default.makespan_s <= by_distance.makespan_s
+    assert default.makespan_s == pytest.approx(2429.18, abs=0.01)
+    assert validate_plan(default.plan, sc).findings == ()
 
 
 def test_timing_model_defaults_are_the_executors() -> None:
@@ -164,6 +194,11 @@ def test_timing_model_defaults_are_the_executors() -> None:
                  "incapable_speed"):
         assert getattr(t, name) == getattr(cfg, name), name
     assert HOTEL_LOAD_W == BATTERY_HOTEL_W == t.hotel_w
+    # a run's settings (MissionConfig.hotel_w None: the battery module's load) give the model
+    assert TimingModel.from_settings(cfg) == t
+    quick = TimingModel.from_settings(MissionConfig.quick())
+    assert (quick.helix_pitch, quick.helix_speed) == (MissionConfig.quick().helix_pitch,
+                                                      MissionConfig.quick().helix_speed)
 
 
 @pytest.mark.parametrize("length", [0.0, 0.3, 1.0, 2.5, 2.6, 10.0, 100.0])
@@ -197,6 +232,32 @@ def test_api_and_cli_objective() -> None:
     got = CliRunner().invoke(app, ["plan", "Inspect all fish nets", "--objective", "makespan"])
     assert got.exit_code == 0, got.output
     assert "makespan 2429" in got.output
+    assert "objective makespan (after the fewest dockings)" in got.output
+
+
+def test_api_and_cli_default_to_makespan_and_print_it() -> None:
+    from typer.testing import CliRunner
+
+    from aquachat import api
+    from aquachat.cli import app
+
+    res = api.plan("Inspect all fish nets", "paper-w0")
+    assert res.exact is not None and res.exact.objective == "makespan" and res.valid
+    assert res.exact.optimal_at == {"standoff_m": 3.0}
+    by_distance = api.plan("Inspect all fish nets", "paper-w0", objective="distance")
+    assert by_distance.exact is not None and by_distance.exact.objective == "distance"
+    assert res.exact.makespan_s <= by_distance.exact.makespan_s
+    got = CliRunner().invoke(app, ["plan", "Inspect all fish nets"])
+    assert got.exit_code == 0, got.output
+    assert "objective makespan (after the fewest dockings, the default)" in got.output
+    assert ("makespan 2429.18 s (lower bound 2429.18 s, proven optimal at the nominal standoff "
+            "3.0 m)") in got.output
+    assert "total travel 194.35 m (not minimised" in got.output
+    got = CliRunner().invoke(app, ["plan", "Inspect all fish nets", "--objective", "distance"])
+    assert got.exit_code == 0, got.output
+    assert "objective distance (after the fewest dockings)" in got.output
+    assert ("total travel 151.96 m (lower bound 151.96 m, proven optimal at the nominal "
+            "standoff 3.0 m)") in got.output
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -205,7 +266,7 @@ def test_heuristic_mode_balances_the_makespan(seed: int, monkeypatch: pytest.Mon
 
     monkeypatch.setattr(planner, "EXACT_MAX_SEQUENCES", 0)
     sc = random_instance(np.random.default_rng(seed), 3, 9, 2, battery_range=(60.0, 100.0))
-    by_distance = plan_exact(sc)
+    by_distance = plan_exact(sc, objective="distance")
     by_time = plan_exact(sc, objective="makespan")
     assert by_time.method == "heuristic" and not by_time.optimal
     assert validate_plan(by_time.plan, sc).valid

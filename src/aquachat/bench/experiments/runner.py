@@ -193,8 +193,8 @@ def replay_transcript_path(llm: str, case: str, approach: str) -> str:
 # ---------------------------------------------------------------------------------- one job
 @functools.lru_cache(maxsize=64)
 def _exact_reference(experiment: str, case: str) -> tuple[float, float] | None:
-    """(total distance, makespan) of the exact planner's plan for the case's intent (m), None
-    when there is no intent or no feasible plan."""
+    """(total distance, longest per-ROV distance) of the exact planner's least-distance plan
+    for the case's intent (m), None when there is no intent or no feasible plan."""
     from aquachat.planning.exact import plan_exact
 
     c = get_experiment(experiment).case(case)
@@ -202,8 +202,8 @@ def _exact_reference(experiment: str, case: str) -> tuple[float, float] | None:
     intent = c.checker.intent(world)
     if intent is None:
         return None
-    try:
-        res = plan_exact(world, intent)
+    try:  # the gaps are of travel distance, the paper's measure: the distance objective
+        res = plan_exact(world, intent, objective="distance")
     except ValueError:
         return None
     return res.total_distance_m, res.makespan_m
@@ -232,6 +232,8 @@ def _approach_options(job: Job) -> dict[str, Any]:
     fn = APPROACHES[job.approach]
     takes = inspect.signature(fn).parameters
     opts: dict[str, Any] = {"time_limit_s": job.time_limit_s}
+    if "objective" in takes:  # the exact approach: the paper's tables measure travel distance
+        opts["objective"] = "distance"
     if "operator" in takes:
         opts["operator"] = SimulatedOperator()
     wanted = {"max_rounds": job.rounds, "repair": job.repair, "max_tokens": job.max_tokens,

@@ -1,4 +1,5 @@
-"""The exact mission planner: the valid plan of least total travel distance (RULES.md).
+"""The exact mission planner: the valid plan of least mission completion time (default) or
+least total travel distance (the paper's measure) or energy (RULES.md).
 
 :func:`plan_exact` turns a world and a :class:`~aquachat.planning.intent.MissionIntent` into a
 :class:`~aquachat.planning.plan.Plan` that passes every hard rule of RULES.md section 3 and the
@@ -30,8 +31,12 @@ Objective
 ---------
 Lexicographic: (1) the fleet's number of intermediate dockings (when ``minimize_dockings`` and
 ``move_cost_per_m == 0``; a docking is "needed" only when the fleet's charges cannot cover the
-cages otherwise, CASES S2), (2) the total travel distance, (3) the makespan proxy, the largest
-per-ROV distance (ties within 1e-9 relative).
+cages otherwise, CASES S2), (2) the ``objective``: by default the makespan of the executor's
+timing model (:mod:`~aquachat.planning.exact.objective`; ties to the smaller total distance),
+or the total travel distance (``objective="distance"``, what the paper and CASES.md measure;
+ties to the smaller largest per-ROV distance), or the fleet's energy (ties within 1e-9
+relative). The search below is described for the distance; the other objectives reuse it with
+their part bounds and aggregation.
 
 Search and optimality
 ---------------------
@@ -47,9 +52,12 @@ convex disk relaxation, :mod:`~aquachat.planning.exact.routes`). The reported lo
 minimum, over all discrete solutions, of either their certified bound (refined ones) or their
 leg bound (pruned ones), so it is valid for the whole problem, and ``optimal`` is reported only
 when ``(upper - lower) <= 1e-6 * upper``: then the plan is globally optimal over every discrete
-choice and every point on the circles (up to that tolerance and the 1e-6 m rounding of the
-written coordinates). Ties in total distance (1e-9 relative) go to the smaller makespan (the
-largest per-ROV distance).
+choice and every point on the nominal standoff circles (up to that tolerance and the 1e-6 m
+rounding of the written coordinates): **optimal at the nominal standoff**
+(``ExactResult.optimal_at``). The validator accepts points within ``standoff_tolerance`` of
+the circle (3.0 +- 0.1 m by default); the planner never plans at the band's edge, and plans
+nearer its inner edge can be shorter, so no optimality is claimed over the band. Ties in
+total distance (1e-9 relative) go to the smaller makespan (the largest per-ROV distance).
 
 *Heuristic mode* (instances with more than
 :data:`~aquachat.planning.exact.planner.EXACT_MAX_SEQUENCES` ordered sequences, e.g.

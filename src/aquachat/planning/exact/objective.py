@@ -1,5 +1,7 @@
-"""What the exact planner minimises after the fleet's dockings: total travel distance, mission
-completion time (makespan) or physical energy (issue 14, item 1).
+"""What the exact planner minimises after the fleet's dockings: mission completion time
+(makespan, the default: :data:`DEFAULT_OBJECTIVE`), total travel distance (what the paper and
+CASES.md minimise; the paper-case benchmarks ask for it explicitly) or physical energy (issue 14,
+item 1).
 
 Every objective is a function of the per-ROV routes, each route's value an affine function of
 its travel length ``L`` (m) once its discrete shape is fixed (cages ``k``, intermediate dockings
@@ -52,6 +54,7 @@ from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.thrusters import thruster_power
 
 __all__ = [
+    "DEFAULT_OBJECTIVE",
     "HOTEL_LOAD_W",
     "OBJECTIVES",
     "ObjectiveModel",
@@ -63,6 +66,11 @@ __all__ = [
 ObjectiveName = Literal["distance", "makespan", "energy"]
 #: The objectives :func:`~aquachat.planning.exact.plan_exact` accepts.
 OBJECTIVES: tuple[str, ...] = ("distance", "makespan", "energy")
+#: The objective of :func:`~aquachat.planning.exact.plan_exact`, ``api.plan``, ``aquachat plan``
+#: and ``aquachat mission`` when none is given: a fleet exists to work in parallel, so the
+#: mission's completion time (issue 14). The paper's figures are distances: the code that
+#: reproduces them passes ``objective="distance"``.
+DEFAULT_OBJECTIVE: ObjectiveName = "makespan"
 #: Hotel load (W): the value of :data:`aquachat.mission.battery.HOTEL_LOAD_W` (planning may not
 #: import the mission package; a test checks they agree).
 HOTEL_LOAD_W: float = 25.0
@@ -112,10 +120,12 @@ class TimingModel:
     @classmethod
     def from_settings(cls, settings: object) -> TimingModel:
         """The timing model of any object with :class:`TimingModel`'s attribute names (a
-        :class:`aquachat.mission.config.MissionConfig`); missing ones keep the defaults."""
+        :class:`aquachat.mission.config.MissionConfig`); missing ones, and those set to None
+        (``MissionConfig.hotel_w``: the battery module's default), keep the defaults."""
         names = ("cruise_speed", "accel", "helix_pitch", "helix_speed", "recharge_time_s",
                  "incapable_speed", "hotel_w")
-        return cls(**{n: float(getattr(settings, n)) for n in names if hasattr(settings, n)})
+        given = {n: getattr(settings, n, None) for n in names}
+        return cls(**{n: float(v) for n, v in given.items() if v is not None})
 
     def helix_s(self, height_m: float, radius_m: float) -> float:
         """Duration (s) of the helix over ``height_m`` at horizontal radius ``radius_m``."""

@@ -38,6 +38,7 @@ from aquachat.planning.exact.bounds import assignment_bound
 from aquachat.planning.exact.colgen import colgen_trip_bound
 from aquachat.planning.exact.heuristic import Heuristic
 from aquachat.planning.exact.objective import (
+    DEFAULT_OBJECTIVE,
     OBJECTIVES,
     ObjectiveModel,
     TimingModel,
@@ -58,7 +59,7 @@ from aquachat.planning.grammar import format_battery_status, format_thruster_sta
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.plan import DIRECTIONS, Action, InspectNet, MoveTo, Plan, RovPlan
 from aquachat.planning.rollout import rollout
-from aquachat.world.models import Scenario
+from aquachat.world.models import DEFAULT_STANDOFF_M, Scenario
 
 __all__ = [
     "DEFAULT_MEMORY_LIMIT_MB",
@@ -70,6 +71,7 @@ __all__ = [
     "PlanningBudgetExceeded",
     "dense_seconds",
     "memory_plan",
+    "nominal_optimality",
     "plan_exact",
 ]
 
@@ -110,11 +112,16 @@ class ExactResult:
     makespan_m : float
         Largest per-ROV distance (m): the mission-time proxy used to break ties.
     lower_bound_m : float
-        A proven lower bound of the least total distance of any valid plan (m).
+        A proven lower bound of the least total distance of any valid plan whose inspection
+        points lie on the nominal standoff circle (m; :attr:`standoff_m`).
     gap : float
         ``(total - lower_bound) / total`` (0 when total is 0).
     optimal : bool
-        True when the gap is at most 1e-6 (proven optimal).
+        True when the gap is at most 1e-6: proven optimal **at the nominal standoff**
+        (:attr:`standoff_m`, :attr:`optimal_at`). The validator accepts a standoff within
+        ``standoff_tolerance`` of it (3.0 +- 0.1 m by default), and plans with points nearer
+        the band's inner edge can be shorter (0.34-0.42 % on the paper cases at 3.0999 m); the
+        planner never plans at the band's edge, so no claim is made over the band.
     nodes_explored : int
         Discrete sequences scored plus routes refined (exact mode) or moves tried (heuristic).
     wall_time_s : float
@@ -141,10 +148,11 @@ class ExactResult:
     phase_s : dict
         Phase -> wall time (s, :func:`time.perf_counter`, not the injected clock).
     objective : str
-        What was minimised after the dockings: ``"distance"`` (default), ``"makespan"`` or
-        ``"energy"`` (:mod:`~aquachat.planning.exact.objective`). With another objective than
-        distance, ``lower_bound_m``/``gap`` stay the distance's (a weaker bound: the least
-        sum of leg bounds in the exact mode) and ``optimal`` refers to the objective.
+        What was minimised after the dockings: ``"makespan"`` (:func:`plan_exact`'s default),
+        ``"distance"`` or ``"energy"`` (:mod:`~aquachat.planning.exact.objective`). With
+        another objective than distance, ``lower_bound_m``/``gap`` stay the distance's (a
+        weaker bound: the least sum of leg bounds in the exact mode) and ``optimal`` refers to
+        the objective.
     objective_value : float
         The plan's value of the objective (``objective_unit``).
     objective_lower_bound : float
@@ -183,6 +191,26 @@ class ExactResult:
     objective_unit: str = "m"
     makespan_s: float = math.nan
     energy_wh: float = math.nan
+    standoff_m: float = DEFAULT_STANDOFF_M
+
+    @property
+    def optimal_at(self) -> dict[str, float]:
+        """Where :attr:`optimal` and the lower bounds hold: ``{"standoff_m": nominal
+        standoff}`` (m), the circle every planned inspection point is on."""
+        return {"standoff_m": self.standoff_m}
+
+    @property
+    def optimality(self) -> str:
+        """``"optimal at the nominal standoff 3.0 m"`` when proven optimal, else ``"not proven
+        optimal"``."""
+        return (nominal_optimality(self.standoff_m) if self.optimal
+                else "not proven optimal")
+
+
+def nominal_optimality(standoff_m: float) -> str:
+    """The words of a proven optimum: ``"optimal at the nominal standoff 3.0 m"`` (standoff
+    in m)."""
+    return f"optimal at the nominal standoff {float(standoff_m)} m"
 
 
 class PlanningBudgetExceeded(RuntimeError):
@@ -487,7 +515,8 @@ def _assemble(P: Problem, routes: list[SolvedRoute], lower: float, method: str, 
         budget = _Budget(memory_plan(0, 0, 0, math.inf))
     if wall > clock.deadline - clock.t0 and method != "exact":
         budget.stop("time limit", "lower bound")
-    status = (f"proven optimal (lower bound {lower:.3f} m)" if optimal else
+    status = (f"proven {nominal_optimality(P.standoff_m)} (lower bound {lower:.3f} m)"
+              if optimal else
               f"lower bound {lower:.3f} m, gap {100 * gap:.3g} %")
     explanation = (
         "Vehicles: " + "; ".join(P.describe_rov(rv) for rv in P.rovs) + ". Plan: "
@@ -512,7 +541,7 @@ def _assemble(P: Problem, routes: list[SolvedRoute], lower: float, method: str, 
                    and value - obj_lower <= _OPT_RTOL * value)
     obj_gap = 0.0 if value <= 0 else max(0.0, (value - obj_lower) / value)
     if model.name != "distance":
-        state = ("proven optimal" if optimal else
+        state = (f"proven {nominal_optimality(P.standoff_m)}" if optimal else
                  f"lower bound {obj_lower:.3f} {model.unit}, gap {100 * obj_gap:.3g} %")
         explanation += (f" Objective {model.name} (after the fewest dockings): "
                         f"{value:.3f} {model.unit}, {state}.")
@@ -541,6 +570,7 @@ def _assemble(P: Problem, routes: list[SolvedRoute], lower: float, method: str, 
         objective_unit=model.unit,
         makespan_s=values["makespan"],
         energy_wh=values["energy"],
+        standoff_m=P.standoff_m,
     )
 
 
@@ -565,10 +595,10 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
                time_limit_s: float = 10.0, minimize_dockings: bool = True,
                memory_limit_mb: float = DEFAULT_MEMORY_LIMIT_MB,
                clock: Callable[[], float] = time.perf_counter,
-               objective: str = "distance",
+               objective: str = DEFAULT_OBJECTIVE,
                timing: TimingModel | None = None) -> ExactResult:
-    """The valid plan of least total travel distance (or another ``objective``) for a world
-    and a mission intent.
+    """The valid plan of least mission completion time (default; or another ``objective``)
+    for a world and a mission intent, among the plans with the fewest dockings.
 
     Parameters
     ----------
@@ -582,10 +612,10 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
         steps. A plan cut short says so (``stopped_by``, ``stopped_in``, the explanation).
     minimize_dockings : bool
         When True (default) and ``move_cost_per_m == 0``, the fleet's number of intermediate
-        dockings is minimised first and the distance second (RULES soft rule "no docking that
-        is not needed", read at mission level: CASES S2 docks only at the end); the bound and
-        ``optimal`` then refer to plans with that least number of dockings. False: distance
-        only.
+        dockings is minimised first and the ``objective`` second (RULES soft rule "no docking
+        that is not needed", read at mission level: CASES S2 docks only at the end); the bound
+        and ``optimal`` then refer to plans with that least number of dockings. False: the
+        ``objective`` only.
     memory_limit_mb : float
         Memory budget of the planner's own structures (MiB), > 0; default
         :data:`DEFAULT_MEMORY_LIMIT_MB`. Estimated from the sizes before allocating
@@ -594,9 +624,11 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
     clock : callable
         Time source (s) every time check reads; default the wall clock
         (:func:`time.perf_counter`). Tests pass a fake clock to check the time limit.
-    objective : {"distance", "makespan", "energy"}
+    objective : {"makespan", "distance", "energy"}
         What is minimised after the dockings (:mod:`~aquachat.planning.exact.objective`):
-        total travel (default), mission completion time of the timing model, or fleet energy.
+        mission completion time of the timing model (default,
+        :data:`~aquachat.planning.exact.objective.DEFAULT_OBJECTIVE`), total travel (what the
+        paper minimises: pass ``"distance"`` to reproduce its figures), or fleet energy.
         The exact mode is exact for each in count mode; the heuristic and scale modes plan by
         distance and report the objective's value with a lower bound.
     timing : TimingModel, optional

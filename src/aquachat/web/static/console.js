@@ -148,7 +148,11 @@ function renderProposal(p, review) {
     if (shown.llm) bits.push(shown.calls + " call(s)", shown.prompt_tokens + " + " + shown.completion_tokens + " tokens", shown.rounds + " round(s)");
     bits.push(fmt(shown.wall_time_s, 2) + " s");
   }
-  if (shown.exact) bits.push("exact: " + fmt(shown.exact.total_distance_m) + " m" + (shown.exact.optimal ? ", proven optimal" : ", gap " + fmt(shown.exact.gap, 3)));
+  if (shown.exact) {
+    const ex = shown.exact;
+    const state = ex.optimal ? ", proven optimal at the nominal standoff " + fmt(ex.optimal_at.standoff_m, 1) + " m" : ", gap " + fmt(ex.objective_gap, 3);
+    bits.push("exact, " + ex.objective + ": " + fmt(ex.objective_value) + " " + ex.unit + state + (ex.objective === "distance" ? "" : "; travel " + fmt(ex.total_distance_m) + " m"));
+  }
   $("proposal-summary").textContent = "\u201c" + shown.instruction + "\u201d \u2014 " + bits.join("; ");
   const notes = clear($("proposal-notes"));
   for (const n of shown.notes || []) notes.appendChild(el("li", {}, n));
