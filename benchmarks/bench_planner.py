@@ -60,7 +60,9 @@ def _timed(sc: Scenario, intent: MissionIntent, repeat: int,
     res = None
     for _ in range(repeat):
         t0 = time.perf_counter()
-        res = plan_exact(sc, intent, time_limit_s=time_limit)
+        # distance, lower bound and gap of the least-distance plan (the paper's measure; the
+        # planner's default objective is the makespan: `aquachat bench planner` prints both)
+        res = plan_exact(sc, intent, time_limit_s=time_limit, objective="distance")
         times.append(time.perf_counter() - t0)
     assert res is not None
     return statistics.median(times), res
