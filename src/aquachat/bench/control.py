@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from aquachat.guidance.helix import HelixTrajectory
+from aquachat.vehicle.conditions import RealisticConditions
 from aquachat.vehicle.control import PIDGains
 from aquachat.vehicle.current import WaterCurrent
 from aquachat.vehicle.params import NET_BUOYANCY_SCALE, BlueROV2Params
@@ -55,6 +56,7 @@ __all__ = [
     "REALISTIC_SEEDS",
     "REALISTIC_TILT_LIMIT",
     "REALISTIC_WATER",
+    "REALISTIC_CONTROL",
     "TILT_GOAL",
     "RealisticBenchResult",
     "RealisticRow",
@@ -368,6 +370,15 @@ TILT_GOAL: float = 0.5
 REALISTIC_SEEDS: tuple[int, ...] = (0, 1, 2, 3, 4)
 """Seeds of the realistic rows (each: one plant, one sensor-noise and gust realisation)."""
 
+REALISTIC_CONTROL: dict[str, object] = {
+    k: v
+    for k, v in RealisticConditions().vehicle_options().items()
+    if k != "tilt_limit"
+}
+"""The realistic controller's :class:`VehicleSpec` keywords beyond the tilt limit, those of
+``aquachat mission --conditions realistic`` (:meth:`RealisticConditions.vehicle_options`):
+axis-priority tilt safety, active roll righting, reference governor."""
+
 
 def realistic_plant(seed: int, fraction: float = REALISTIC_MODEL_ERROR) -> tuple[
     BlueROV2Params, ThrusterParams
@@ -377,6 +388,10 @@ def realistic_plant(seed: int, fraction: float = REALISTIC_MODEL_ERROR) -> tuple
     condition of that seed."""
     rng = np.random.default_rng(seed)
     return BlueROV2Params().perturbed(rng, fraction), ThrusterParams().perturbed(rng, fraction)
+
+
+_ROW_KEYS: tuple[str, ...] = (*AXES, "max_abs_pitch", "max_abs_roll", "governor_delay_s")
+"""Per-seed figures a realistic row summarises (median, worst)."""
 
 
 @dataclass(frozen=True)
@@ -413,14 +428,12 @@ class RealisticRow:
     @property
     def median(self) -> dict[str, float]:
         """Median over seeds of each axis error and of the largest tilts."""
-        keys = (*AXES, "max_abs_pitch", "max_abs_roll")
-        return {k: float(np.median(self._values(k))) for k in keys}
+        return {k: float(np.median(self._values(k))) for k in _ROW_KEYS}
 
     @property
     def worst(self) -> dict[str, float]:
         """Worst seed of each axis error and of the largest tilts."""
-        keys = (*AXES, "max_abs_pitch", "max_abs_roll")
-        return {k: float(np.max(self._values(k))) for k in keys}
+        return {k: float(np.max(self._values(k))) for k in _ROW_KEYS}
 
     def meets_goal(self) -> bool:
         """Normal/F2/F2,5: every seed within :data:`GOALS`; F2,4,5: every seed's roll and pitch
@@ -488,13 +501,20 @@ def run_realistic_condition(
     fraction: float = REALISTIC_MODEL_ERROR,
     tilt_limit: float | None = REALISTIC_TILT_LIMIT,
     dt: float = 0.02,
+    control: Mapping[str, object] | None = None,
 ) -> tuple[dict[str, object], SimResult | None]:
     """One seed of one realistic condition: the controller (nominal model) gets the navigation
     filter's estimate from ``sensors`` (default :func:`realistic_suite`); the plant is
     :func:`realistic_plant` of ``seed`` in ``water``; gusts and sensor noise from
     ``numpy.random.default_rng([seed, 1])``. Errors are of the true state. A run whose state
     runs away (a capsize: |pitch| > 1.4 rad) gives ``{"seed", "diverged": message}`` and no
-    result."""
+    result.
+
+    ``control`` holds the :class:`VehicleSpec` keywords of the realistic controller (default
+    :data:`REALISTIC_CONTROL`: axis-priority tilt safety, roll righting, reference governor;
+    ``{}``: the plain tilt-safe controller of the first realistic table). With the governor
+    the errors are against the reference the vehicle was given (the helix, held back while
+    the vehicle could not keep up); ``governor_delay_s`` says by how much."""
     helix = helix or control_helix()
     w = tuple(float(x) for x in (weights if weights is not None else DEFAULT_WEIGHTS))
     plant, thrusters = realistic_plant(seed, fraction)
@@ -505,6 +525,7 @@ def run_realistic_condition(
         model=BlueROV2Params(),
         sensors=sensors or realistic_suite(),
         tilt_limit=tilt_limit,
+        **dict(REALISTIC_CONTROL if control is None else control),  # type: ignore[arg-type]
     )
     try:
         res = simulate(
@@ -528,7 +549,21 @@ def run_realistic_condition(
     standoff, view = _metrics(res, helix)
     row["standoff_error_m"] = standoff
     row["view_error_rad"] = view
+    row["governor_delay_s"] = _governor_delay(res, helix)
     return row, res
+
+
+def _governor_delay(res: SimResult, helix: HelixTrajectory) -> float:
+    """How far (s of helix time) the recorded reference is behind the helix at the end: the
+    reference governor's total hold (0 without it)."""
+    end = res.reference_position[-1]
+    t_end = float(res.t[-1])
+    if t_end <= 0.0:
+        return 0.0
+    ts = np.linspace(0.0, min(t_end, helix.duration), 2001)
+    pts = np.array([helix.sample(float(x))[0] for x in ts])
+    k = int(np.argmin(np.linalg.norm(pts - end, axis=1)))
+    return float(max(min(t_end, helix.duration) - ts[k], 0.0))
 
 
 def run_realistic_bench(
@@ -542,12 +577,15 @@ def run_realistic_bench(
     fraction: float = REALISTIC_MODEL_ERROR,
     tilt_limit: float | None = REALISTIC_TILT_LIMIT,
     untilted: Sequence[str] = (),
+    control: Mapping[str, object] | None = None,
 ) -> RealisticBenchResult:
     """The realistic benchmark: every condition of :data:`CONDITIONS` (and with ``tradeoff``
     the :data:`TRADEOFF_ROWS`) over ``seeds``; see :func:`run_realistic_condition`.
 
     ``untilted`` names conditions to run once more without the tilt-safe allocation (rows
-    ``"<name> no tilt limit"``): what position the vehicle could hold by leaning over."""
+    ``"<name> no tilt limit"``): what position the vehicle could hold by leaning over.
+    ``control``: the controller's keywords (default :data:`REALISTIC_CONTROL`, see
+    :func:`run_realistic_condition`)."""
     helix = control_helix()
     base = conditions or CONDITIONS
     plan: dict[str, tuple[tuple[int, ...], Sequence[float] | None, float | None]] = {
@@ -562,7 +600,7 @@ def run_realistic_bench(
         per_seed = [
             run_realistic_condition(
                 name, failed, s, w, helix=helix, duration=duration, water=water,
-                fraction=fraction, tilt_limit=tilt,
+                fraction=fraction, tilt_limit=tilt, control=control,
             )[0]
             for s in seeds
         ]
@@ -590,6 +628,8 @@ def run_realistic_bench(
         },
         "controller": "nominal model, navigation EKF estimate (never the true state)",
         "tilt_limit_rad": tilt_limit,
+        "control": {k: (list(v) if isinstance(v, tuple) else v) for k, v in
+                    (REALISTIC_CONTROL if control is None else control).items()},
         "weights": list(weights) if weights is not None else list(DEFAULT_WEIGHTS),
         "errors_of": "the true state against the reference",
     }

@@ -41,11 +41,13 @@ def realistic_control(
         table.add_column(f"{a} [{'rad' if a == 'yaw' else 'm'}]", justify="right", no_wrap=True)
     table.add_column("max |pitch| [rad]", justify="right")
     table.add_column("max |roll| [rad]", justify="right")
+    table.add_column("governor delay [s]", justify="right")
     table.add_column("goal", justify="center")
     for name, row in bench.rows.items():
         med, worst = row.median, row.worst
         cells = [f"{med[a]:.4f} ({worst[a]:.4f})" for a in AXES]
         cells += [f"{med[k]:.3f} ({worst[k]:.3f})" for k in ("max_abs_pitch", "max_abs_roll")]
+        cells.append(f"{med['governor_delay_s']:.0f} ({worst['governor_delay_s']:.0f})")
         verdict = "meets" if row.meets_goal() else "MISSES"
         if row.diverged:
             verdict += f", {len(row.diverged)} capsized"
@@ -60,5 +62,5 @@ def realistic_control(
     console.print(
         f"{s['simulated_s']:.1f} s per run; plant +-{100 * float(s['model_error_fraction']):.0f} "
         f"% on every parameter; water {s['water']}; tilt limit {s['tilt_limit_rad']} rad; "
-        "controller on the navigation filter's estimate"
+        f"controller on the navigation filter's estimate, {s['control']}"
     )

@@ -310,7 +310,7 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
                 if math.hypot(d[0], d[1]) > 1e-6:
                     yaw0 = math.atan2(d[1], d[0])
             spec = VehicleSpec(HoldTrajectory(tuple(pos), yaw0), K=rv.K,
-                               tilt_limit=cfg.realistic.tilt_limit if self.realistic else None)
+                               **(cfg.realistic.vehicle_options() if self.realistic else {}))
             self.tasks.append(TrackingTask(spec, params, self.thr, cfg.dt))
             self.phys.set_pose(i, pos, yaw0)
             self._apply_true_health(i)
@@ -717,6 +717,9 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
             self.nav_eta[i] = est.eta
             self.nav_nu[i] = est.nu
             command_into(self.nav_eta[i], self.nav_nu[i], t, cmd, dem, ach)
+            held = 1.0 - self.tasks[i].governor_rate
+            if held > 0.0:  # the reference governor held the path back: its end moves too
+                self.rovs[i].seg_end += held * self.cfg.dt
             self.nav_cmd[i] = cmd  # the thrust the controller means to deliver
             if degraded:
                 cmd *= scale

@@ -66,6 +66,7 @@ __all__ = [
     "pseudo_inverse_clip",
     "restoring_moment_limits",
     "TILT_BISECTION_STEPS",
+    "MOMENT_PRIORITIES",
 ]
 
 #: Relative singular-value cut-off for the pseudo-inverses and the null-space basis.
@@ -459,6 +460,10 @@ _EMPTY_TABLE.setflags(write=False)  # same numba signature as the (read-only) ta
 #: Bisection steps of the tilt-safe scaling (the demand scale is found to 2^-14).
 TILT_BISECTION_STEPS: int = 14
 
+#: How the tilt-safe allocation cuts a demand that tilts too much (``ThrustAllocator``'s
+#: ``moment_priority``): the whole horizontal demand, or only the axis loading the moment.
+MOMENT_PRIORITIES: tuple[str, ...] = ("uniform", "axis")
+
 
 @njit(cache=True)
 def _moments_ok(K, x, mlim):  # pragma: no cover - compiled
@@ -534,6 +539,110 @@ def _tilt_safe_kernel(
     return best, 0, iters, 0.0, lo_s
 
 
+@njit(cache=True)
+def _moment_violations(K, x, mlim):  # pragma: no cover - compiled
+    """(roll outside its limits, pitch outside its limits) of ``K x`` (see :func:`_moments_ok`)."""
+    mr = 0.0
+    mp = 0.0
+    for j in range(x.shape[0]):
+        mr += K[3, j] * x[j]
+        mp += K[4, j] * x[j]
+    tol = 1.0 + 1e-9
+    roll_bad = not (-mlim[0] * tol <= mr <= mlim[1] * tol)
+    pitch_bad = not (-mlim[2] * tol <= mp <= mlim[3] * tol)
+    return roll_bad, pitch_bad
+
+
+@njit(cache=True)
+def _axis_bisection(
+    A, sw, tau, t, lo, hi, table, N, max_iter, K, mlim, axes, best
+):  # pragma: no cover - compiled
+    """Largest ``s`` in [0, 1] with ``t[axes] = s tau[axes]`` (the other entries of ``t`` as
+    given) whose solution keeps both moments within ``mlim``; ``t`` is left at that scale and
+    ``best`` holds its solution. Returns (s, iterations), ``s = -1`` when even ``s = 0`` tilts
+    too much (``t`` then at 0 on ``axes``)."""
+    for k in axes:
+        t[k] = 0.0
+    x0, st0, iters = _kernel(A, sw, t, lo, hi, table, N, max_iter)
+    if st0 != 0 or not _moments_ok(K, x0, mlim):
+        return -1.0, iters
+    best[:] = x0
+    lo_s = 0.0
+    hi_s = 1.0
+    for _ in range(TILT_BISECTION_STEPS):
+        mid = 0.5 * (lo_s + hi_s)
+        for k in axes:
+            t[k] = mid * tau[k]
+        xm, stm, itm = _kernel(A, sw, t, lo, hi, table, N, max_iter)
+        iters += itm
+        if stm == 0 and _moments_ok(K, xm, mlim):
+            lo_s = mid
+            best[:] = xm
+        else:
+            hi_s = mid
+    for k in axes:
+        t[k] = lo_s * tau[k]
+    return lo_s, iters
+
+
+@njit(cache=True)
+def _tilt_axis_kernel(
+    A, sw, tau, lo, hi, table, N, max_iter, K, mlim
+):  # pragma: no cover - compiled
+    """Prioritised tilt safety: :func:`_kernel`, then, if the roll or pitch moment leaves
+    ``mlim``, only the demand axes that load the offending moment are scaled, each by its own
+    factor: surge (X, and the M demand) for pitch, sway (Y, and the K demand) for roll (the
+    BlueROV2's horizontal thrusters give ``M = 0.072 X`` and ``K = -0.072 Y``), keeping heave,
+    yaw and an axis that does not tilt. The pitch axis is scaled first with the roll axis at
+    zero, then the roll axis with the pitch axis at its scale. If even zeroing those axes
+    tilts too much, :func:`_tilt_safe_kernel`'s uniform scaling decides. Returns (x, status,
+    iterations, smaller axis scale, heave scale)."""
+    x, status, iters = _kernel(A, sw, tau, lo, hi, table, N, max_iter)
+    if status != 0:
+        return x, status, iters, 1.0, 1.0
+    roll_bad, pitch_bad = _moment_violations(K, x, mlim)
+    if not (roll_bad or pitch_bad):
+        return x, status, iters, 1.0, 1.0
+    t = tau.copy()
+    best = x.copy()
+    pitch_axes = np.array([0, 4])
+    roll_axes = np.array([1, 3])
+    s_pitch = 1.0
+    s_roll = 1.0
+    if pitch_bad:
+        if roll_bad:
+            t[1] = 0.0
+            t[3] = 0.0
+        s_pitch, it1 = _axis_bisection(
+            A, sw, tau, t, lo, hi, table, N, max_iter, K, mlim, pitch_axes, best
+        )
+        iters += it1
+        if s_pitch < 0.0:
+            xu, stu, itu, hs, zs = _tilt_safe_kernel(
+                A, sw, tau, lo, hi, table, N, max_iter, K, mlim
+            )
+            return xu, stu, iters + itu, hs, zs
+        if roll_bad:
+            t[1] = tau[1]
+            t[3] = tau[3]
+        xr, str_, itr = _kernel(A, sw, t, lo, hi, table, N, max_iter)
+        iters += itr
+        if str_ == 0 and _moments_ok(K, xr, mlim):
+            return xr, 0, iters, s_pitch, 1.0
+        roll_bad = True
+    if roll_bad:
+        s_roll, it2 = _axis_bisection(
+            A, sw, tau, t, lo, hi, table, N, max_iter, K, mlim, roll_axes, best
+        )
+        iters += it2
+        if s_roll < 0.0:
+            xu, stu, itu, hs, zs = _tilt_safe_kernel(
+                A, sw, tau, lo, hi, table, N, max_iter, K, mlim
+            )
+            return xu, stu, iters + itu, hs, zs
+    return best, 0, iters, min(s_pitch, s_roll), 1.0
+
+
 def _run_kernel(
     A: FloatArray,
     sw: FloatArray,
@@ -543,12 +652,14 @@ def _run_kernel(
     table: FloatArray,
     N: FloatArray,
     tilt: tuple[FloatArray, FloatArray] | None = None,
+    priority: str = "uniform",
 ) -> tuple[FloatArray, int]:
     m = A.shape[1]
     if tilt is None:
         x, status, iters = _kernel(A, sw, tau, lo, hi, table, N, 60 + 10 * m)
     else:
-        x, status, iters, _, _ = _tilt_safe_kernel(
+        safe = _tilt_axis_kernel if priority == "axis" else _tilt_safe_kernel
+        x, status, iters, _, _ = safe(
             A, sw, tau, lo, hi, table, N, 60 + 10 * m, tilt[0], tilt[1]
         )
     if status == 3:
@@ -710,6 +821,12 @@ class ThrustAllocator:
         heave; :func:`_tilt_safe_kernel`) to the largest scale that respects both, so the
         hydrostatic restoring moment can always hold the vehicle. A demand whose solution stays
         within them is solved exactly as without limits.
+    moment_priority : {"uniform", "axis"}
+        How a demand that tilts too much is cut: ``"uniform"`` (default) scales the whole
+        horizontal demand as above; ``"axis"`` (:func:`_tilt_axis_kernel`) scales only the
+        axis that loads the offending moment (surge for pitch, sway for roll) and keeps heave,
+        yaw and the other horizontal axis, falling back to ``"uniform"`` when that is not
+        enough.
 
     Notes
     -----
@@ -717,7 +834,7 @@ class ThrustAllocator:
     reuses the precomputed tables (they depend on ``K`` and ``weights`` only).
     """
 
-    __slots__ = ("_K", "_w", "_A", "_sw", "_lo", "_hi", "_table", "_N", "_tilt")
+    __slots__ = ("_K", "_w", "_A", "_sw", "_lo", "_hi", "_table", "_N", "_tilt", "_priority")
 
     def __init__(
         self,
@@ -728,10 +845,16 @@ class ThrustAllocator:
         *,
         precompute: bool = True,
         moment_limits: ArrayLike | None = None,
+        moment_priority: str = "uniform",
         _table: FloatArray | None = None,
     ) -> None:
         Km = _as_matrix(K).copy()
         n, m = Km.shape
+        if moment_priority not in MOMENT_PRIORITIES:
+            raise ValueError(
+                f"moment_priority = {moment_priority!r} is not one of {MOMENT_PRIORITIES}"
+            )
+        self._priority = moment_priority
         self._tilt: tuple[FloatArray, FloatArray] | None = None
         if moment_limits is not None:
             lim = _moment_limits4(moment_limits)
@@ -800,7 +923,8 @@ class ThrustAllocator:
     def with_bounds(self, lo: ArrayLike, hi: ArrayLike) -> ThrustAllocator:
         """A new allocator with other bounds (e.g. after a fault), sharing the precomputation."""
         return ThrustAllocator(
-            self._K, lo, hi, self._w, _table=self._table, moment_limits=self.moment_limits
+            self._K, lo, hi, self._w, _table=self._table, moment_limits=self.moment_limits,
+            moment_priority=self._priority,
         )
 
     @property
@@ -818,7 +942,8 @@ class ThrustAllocator:
             raise ValueError(f"solve_within needs a 6-row K and tau of shape (6,), got {t.shape}")
         return _run_kernel(
             self._A, self._sw, t, self._lo, self._hi, self._table, self._N, (self._K,
-                                                                           moment_limits)
+                                                                           moment_limits),
+            self._priority,
         )[0]
 
     # -- solving -----------------------------------------------------------------------------
@@ -828,7 +953,8 @@ class ThrustAllocator:
             raise ValueError(f"tau must have shape ({self._K.shape[0]},), got {t.shape}")
         # _run_kernel also rejects a non-finite tau (checked inside the kernel)
         return _run_kernel(
-            self._A, self._sw, t, self._lo, self._hi, self._table, self._N, self._tilt
+            self._A, self._sw, t, self._lo, self._hi, self._table, self._N, self._tilt,
+            self._priority,
         )
 
     def solve(self, tau: ArrayLike) -> FloatArray:

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from aquachat.vehicle.allocation import MOMENT_PRIORITIES
 from aquachat.vehicle.current import WaterCurrent
 from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.sensors import SensorSuite
@@ -64,6 +65,26 @@ class RealisticConditions:
         BlueROV2 cannot make 0.5 m/s through a 0.3 m/s current; its reference ran up to 10 m
         ahead on a 26 m transit of ``paper-final`` and the wound-up controller tilted it past
         the limit (0.25 m/s: 2 m, caught up at the end).
+    tilt_priority : {"uniform", "axis"}
+        How the tilt-safe allocation cuts a demand that tilts too much
+        (:attr:`~aquachat.vehicle.sim.VehicleSpec.tilt_priority`): ``"axis"`` (default) cuts
+        only the axis that loads the moment (surge for pitch, sway for roll) and keeps heave,
+        yaw and the other horizontal axis; ``"uniform"`` scales the whole horizontal demand.
+    roll_stiffness, roll_damping : float
+        Active roll righting on the estimate, N m/rad and N m s/rad
+        (:attr:`~aquachat.vehicle.sim.VehicleSpec.roll_stiffness`; 0: hydrostatics only).
+        In a current the paper's added masses (Z_wdot 5.47 kg, Y_vdot 0) give a Munk moment
+        ``-(Z_wdot - Y_vdot) v_r w_r`` that eats up to ~0.8 N m of the 2.2 N m restoring moment
+        at 0.5 m/s of sideways water; the vertical thrusters hold roll against it.
+    level_frame : bool
+        The PID works in the yaw-only frame (:attr:`~aquachat.vehicle.sim.VehicleSpec.
+        level_frame`): a rolled vehicle's horizontal demand does not leak into heave (with
+        thruster 5 out, heave thrust rolls the vehicle).
+    governor : 2 floats or None
+        Reference governor band ``(e0, e1)``, m (:attr:`~aquachat.vehicle.sim.VehicleSpec.
+        governor`; None: off): a vehicle that falls behind its path (estimated error above
+        ``e0``) slows the path's clock, to a stop at ``e1``, and the executor waits for it
+        (the action's end moves by the delay).
     motion_detection : bool
         Also feed the fault detector's motion path (navigation estimate + IMU acceleration).
         Off by default: on ``paper-final`` with the quick helices it declared 12-23 healthy
@@ -78,6 +99,11 @@ class RealisticConditions:
     tilt_limit: float | None = 0.45
     transit_speed: float | None = 0.25
     motion_detection: bool = False
+    tilt_priority: str = "axis"
+    roll_stiffness: float = 4.0
+    roll_damping: float = 1.0
+    governor: tuple[float, float] | None = (0.05, 0.2)
+    level_frame: bool = True
 
     def __post_init__(self) -> None:
         if not (isinstance(self.model_error, int | float) and 0.0 <= self.model_error < 1.0):
@@ -90,12 +116,41 @@ class RealisticConditions:
             raise ValueError(
                 f"RealisticConditions.transit_speed = {self.transit_speed!r} must be in (0, 10)"
             )
+        if self.tilt_priority not in MOMENT_PRIORITIES:
+            raise ValueError(
+                f"RealisticConditions.tilt_priority = {self.tilt_priority!r} is not one of "
+                f"{MOMENT_PRIORITIES}"
+            )
+        for name in ("roll_stiffness", "roll_damping"):
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0.0):
+                raise ValueError(f"RealisticConditions.{name} = {v!r} must be finite and >= 0")
+        if self.governor is not None:
+            band = tuple(self.governor)
+            if not (len(band) == 2 and all(isinstance(v, int | float) for v in band)
+                    and 0.0 <= band[0] < band[1] and math.isfinite(band[1])):
+                raise ValueError(
+                    f"RealisticConditions.governor = {self.governor!r} must be (e0, e1) m "
+                    "with 0 <= e0 < e1"
+                )
         if self.tilt_limit is not None and not (
             isinstance(self.tilt_limit, int | float) and 0.0 < self.tilt_limit < math.pi / 2
         ):
             raise ValueError(
                 f"RealisticConditions.tilt_limit = {self.tilt_limit!r} must be in (0, pi/2)"
             )
+
+    def vehicle_options(self) -> dict[str, object]:
+        """The :class:`~aquachat.vehicle.sim.VehicleSpec` keywords of these conditions (tilt
+        limit, tilt priority, roll righting)."""
+        return {
+            "tilt_limit": self.tilt_limit,
+            "tilt_priority": self.tilt_priority,
+            "roll_stiffness": self.roll_stiffness,
+            "roll_damping": self.roll_damping,
+            "governor": self.governor,
+            "level_frame": self.level_frame,
+        }
 
     def plant(
         self,
@@ -136,6 +191,11 @@ class RealisticConditions:
                 "esc": s.esc,
             },
             "transit_speed_mps": self.transit_speed,
+            "tilt_priority": self.tilt_priority,
+            "roll_righting": {"stiffness_nm_per_rad": self.roll_stiffness,
+                              "damping_nms_per_rad": self.roll_damping},
+            "governor_band_m": None if self.governor is None else list(self.governor),
+            "level_frame": self.level_frame,
             "motion_detection": self.motion_detection,
             "controller": "nominal model on the navigation EKF's estimate",
         }

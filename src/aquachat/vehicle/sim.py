@@ -60,6 +60,13 @@ AXES: tuple[str, ...] = ("x", "y", "z", "yaw")
 TILT_SOFT_FRACTION: float = 0.6
 """Fraction of :attr:`VehicleSpec.tilt_limit` from which the leaning moment is narrowed."""
 
+GOVERNOR_TIME_CONSTANT_S: float = 1.0
+"""Time constant of the reference governor's rate filter, s (:attr:`VehicleSpec.governor`)."""
+
+GOVERNOR_MIN_RATE: float = 0.2
+"""Slowest clock rate of the reference governor: a vehicle that cannot keep up at all still
+sees its path move on (at a fifth of its speed), so no action waits forever."""
+
 
 @dataclass(frozen=True)
 class CurrentModel:
@@ -171,6 +178,32 @@ class VehicleSpec:
         Factor on that moment for the model's uncertainty in ``z_g W``.
     current_feedforward : bool
         With ``sensors``: give the feed-forward the filter's current estimate.
+    tilt_priority : {"uniform", "axis"}
+        With ``tilt_limit``: how a demand that tilts too much is cut (``ThrustAllocator``'s
+        ``moment_priority``): the whole horizontal demand (default) or only the axis that
+        loads the moment (surge for pitch, sway for roll).
+    roll_stiffness : float
+        Active roll righting, N m per rad of (estimated) roll (0: off, roll left to
+        hydrostatics as in the paper): the demand's roll moment is
+        ``-(roll_stiffness phi + roll_damping p)``, capped at the tilt-safe limit, which the
+        vertical thrusters 5 and 6 deliver without touching X, Y, Z or N.
+    roll_damping : float
+        N m s per rad of roll rate (with ``roll_stiffness``).
+    governor : 2 floats or None
+        Reference governor, position-error band ``(e0, e1)`` in m (``None``: off): while the
+        reference moves, its clock runs at the rate ``s`` in [0, 1] that falls linearly from
+        1 at an (estimated) position error ``e0`` to :data:`GOVERNOR_MIN_RATE` at ``e1``
+        (filtered, time constant
+        :data:`GOVERNOR_TIME_CONSTANT_S`), and its velocity and yaw rate are scaled by ``s``:
+        a vehicle that cannot keep up (its force cut by the tilt limit, a current against it)
+        makes the path wait instead of being left behind. The delay is
+        :attr:`TrackingTask.governor_delay_s`.
+    level_frame : bool
+        Run the PID on the yaw-only (levelled) frame: the estimate's roll and pitch set to 0
+        and its body velocity rotated into that frame, the demand applied as the body's.
+        Off (default): the body frame, where a rolled vehicle's horizontal velocity demand
+        becomes a heave demand (``w_d = sin(phi) v_d``); with thruster 5 out
+        (``K = -0.072 Y - 0.111 Z``) that heave costs the roll budget the sway force needs.
     """
 
     trajectory: Trajectory
@@ -186,6 +219,11 @@ class VehicleSpec:
     tilt_limit: float | None = None
     tilt_margin: float = 1.0
     current_feedforward: bool = True
+    tilt_priority: str = "uniform"
+    roll_stiffness: float = 0.0
+    roll_damping: float = 0.0
+    governor: tuple[float, float] | None = None
+    level_frame: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.trajectory, Trajectory):
@@ -196,6 +234,12 @@ class VehicleSpec:
             if not isinstance(f, ThrusterFault):
                 raise TypeError(f"VehicleSpec.faults must hold ThrusterFault, got {f!r}")
         _as_weights(self.weights)
+        if self.governor is not None:
+            e0, e1 = (float(v) for v in self.governor)
+            if not (math.isfinite(e0) and math.isfinite(e1) and 0.0 <= e0 < e1):
+                raise ValueError(
+                    f"VehicleSpec.governor = {self.governor!r} must be (e0, e1) with 0 <= e0 < e1"
+                )
         if self.K is not None:
             k = np.asarray(self.K, dtype=float)
             if k.shape != (6, N_THRUSTERS) or not np.all(np.isfinite(k)):
@@ -283,9 +327,19 @@ class TrackingTask:
             )
         )
         self.allocator = ThrustAllocator(
-            self.K, lo, hi, self.weights, moment_limits=self.moment_limits
+            self.K, lo, hi, self.weights, moment_limits=self.moment_limits,
+            moment_priority=spec.tilt_priority,
         )
         self._tilt_hard = spec.tilt_limit
+        self._roll_gains = (float(spec.roll_stiffness), float(spec.roll_damping))
+        self._governor = None if spec.governor is None else tuple(map(float, spec.governor))
+        self.governor_rate = 1.0
+        """The reference governor's clock rate of the last step (1: on time)."""
+        self.governor_delay_s = 0.0
+        """Total time the reference governor has held the references back, s."""
+        self._level = bool(spec.level_frame)
+        self._eta_l = np.zeros(6)
+        self._nu_l = np.zeros(6)
         self._mlim = np.zeros(4)
         self._next_fault = 0
         self.ref = np.zeros(8)
@@ -360,9 +414,12 @@ class TrackingTask:
     ) -> None:
         """Like :meth:`command`, writing into the given (6,) rows."""
         ref = self.reference(t)
+        if self._governor is not None:
+            self._govern(eta, ref)
+        eta_c, nu_c = (self._levelled(eta, nu) if self._level else (eta, nu))
         pid_kernel(
-            eta,
-            nu,
+            eta_c,
+            nu_c,
             ref,
             self.integrators,
             self._gains,
@@ -375,7 +432,10 @@ class TrackingTask:
         if self._tilt_hard is None:
             u = self.allocator.solve(demand)
         else:
-            u = self.allocator.solve_within(demand, self._tilt_limits(eta))
+            limits = self._tilt_limits(eta)
+            if self._roll_gains[0] > 0.0 or self._roll_gains[1] > 0.0:
+                demand[3] = self._roll_righting(eta, nu, limits)
+            u = self.allocator.solve_within(demand, limits)
         thrust_cmd[:] = u
         _achieved(self.K, u, demand, achieved, self.saturated)
 
@@ -393,6 +453,59 @@ class TrackingTask:
             self._mlim[2 * axis + 1] = base
             self._mlim[lean] = base * f
         return self._mlim
+
+    def _govern(self, eta: NDArray[np.float64], ref: NDArray[np.float64]) -> None:
+        """Reference governor step (see :attr:`VehicleSpec.governor`): scale this step's
+        reference velocity and yaw rate (NED, in place) by the filtered rate and hold the
+        trajectory's clock back by ``(1 - rate) dt``."""
+        assert self._governor is not None
+        if not (np.any(ref[3:6] != 0.0) or ref[7] != 0.0):
+            self.governor_rate = 1.0  # a hold: nothing to wait for
+            return
+        e0, e1 = self._governor
+        err = math.sqrt(float((ref[0] - eta[0]) ** 2 + (ref[1] - eta[1]) ** 2
+                              + (ref[2] - eta[2]) ** 2))
+        target = min(max((e1 - err) / (e1 - e0), GOVERNOR_MIN_RATE), 1.0)
+        a = min(self.dt / GOVERNOR_TIME_CONSTANT_S, 1.0)
+        rate = self.governor_rate + a * (target - self.governor_rate)
+        self.governor_rate = rate
+        ref[3:6] *= rate
+        ref[7] *= rate
+        hold = (1.0 - rate) * self.dt
+        self._t_offset += hold
+        self.governor_delay_s += hold
+
+    def _levelled(
+        self, eta: NDArray[np.float64], nu: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Pose and velocity in the yaw-only frame (see :attr:`VehicleSpec.level_frame`):
+        roll and pitch 0, linear velocity ``Ry(theta) Rx(phi) v`` (m/s), yaw rate
+        ``psi_dot`` (rad/s)."""
+        phi, th = float(eta[3]), float(eta[4])
+        cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(th), math.sin(th)
+        u, v, w = float(nu[0]), float(nu[1]), float(nu[2])
+        el, nl = self._eta_l, self._nu_l
+        el[:] = eta
+        el[3] = 0.0
+        el[4] = 0.0
+        v_r = cf * v - sf * w  # Rx(phi) [u, v, w]
+        w_r = sf * v + cf * w
+        nl[0] = ct * u + st * w_r  # Ry(theta)
+        nl[1] = v_r
+        nl[2] = -st * u + ct * w_r
+        nl[3] = 0.0
+        nl[4] = 0.0
+        nl[5] = (sf * float(nu[4]) + cf * float(nu[5])) / ct
+        return el, nl
+
+    def _roll_righting(
+        self, eta: NDArray[np.float64], nu: NDArray[np.float64], limits: NDArray[np.float64]
+    ) -> float:
+        """Roll moment demand, N m: ``-(roll_stiffness phi + roll_damping p)`` within this
+        step's roll limits ``limits[0:2]`` (negative, positive magnitudes)."""
+        k_phi, k_p = self._roll_gains
+        m = -(k_phi * float(eta[3]) + k_p * float(nu[3]))
+        return min(max(m, -float(limits[0])), float(limits[1]))
 
     def command(
         self, eta: NDArray[np.float64], nu: NDArray[np.float64], t: float
