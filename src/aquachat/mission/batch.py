@@ -42,6 +42,7 @@ import hashlib
 import importlib.util
 import math
 from collections.abc import Sequence
+from operator import attrgetter, is_not
 from pathlib import Path
 from typing import Any
 
@@ -53,12 +54,14 @@ from aquachat.guidance.helix import HelixTrajectory
 from aquachat.guidance.timing import TrapezoidalPolylineTrajectory
 from aquachat.guidance.trajectory import HoldTrajectory, SequenceTrajectory
 from aquachat.mission.detection import _detector_kernel
+from aquachat.mission.separation import _separation_kernel
 from aquachat.mission.sequencing import TurnInPlace
 from aquachat.mission.telemetry import Telemetry, _telemetry_kernel
 from aquachat.vehicle.allocation import _kernel as _allocation_kernel
-from aquachat.vehicle.kernels import pid_kernel
+from aquachat.vehicle.kernels import pid_kernel, rk4_batch
 from aquachat.vehicle.sim import TrackingTask, _achieved, _ref_to_ned
 from aquachat.vehicle.thruster_config import N_THRUSTERS
+from aquachat.vehicle.thrusters import POWER_COEFF_FORWARD, POWER_COEFF_REVERSE
 
 __all__ = [
     "DEPENDENCY_STAMP",
@@ -69,9 +72,11 @@ __all__ = [
     "PART_TURN",
     "BatchedControl",
     "BatchedDetection",
+    "add_thruster_power",
     "control_step",
     "detection_step",
     "encode_trajectory",
+    "fleet_steps",
     "sample_encoded",
 ]
 
@@ -87,12 +92,23 @@ its ``_detector_kernel`` updates (with the int arrays ``_kind``, ``_source``), i
 
 _DETECTOR_INT_STATE: tuple[str, ...] = ("_kind", "_source")
 
+_NOISE_BLOCK = 1 << 15
+"""Telemetry normals drawn ahead at a time (:meth:`BatchedDetection.noise`)."""
+
+# TrackingTask's own fields behind its ``trajectory`` and ``trajectory_start`` properties (read
+# for every vehicle at every batched step: attribute reads, not property calls)
+_TRAJECTORY_OF = attrgetter("_trajectory")
+_ALLOCATOR_OF = attrgetter("allocator")
+_START_OF = attrgetter("_t_offset")
+
 _SOURCES = (
     "aquachat.vehicle.kernels",
     "aquachat.vehicle.allocation",
     "aquachat.vehicle.sim",
     "aquachat.mission.detection",
     "aquachat.mission.telemetry",
+    "aquachat.mission.separation",
+    "aquachat.vehicle.thrusters",
 )
 
 
@@ -319,12 +335,33 @@ MODE_PARKED, MODE_COMPILED, MODE_PYTHON_REF, MODE_PYTHON = 0, 1, 2, 3
 """Per vehicle in :func:`control_step`: parked (no command), reference compiled, reference
 sampled in Python beforehand, stepped entirely in Python (skipped here)."""
 
+(STAGE_START, STAGE_DETECTED, STAGE_SEPARATED, STAGE_ADVANCE, STAGE_CONTROL,
+ STAGE_RECORD) = range(6)
+"""Where :func:`fleet_steps` stopped in the executor's step: before it (nothing of it done),
+after a detection that needs Python, after a separation crossing, before the plant step (which
+diverged and was undone), at a failed allocation, after the control of a recorded step."""
 
-def _make_control_step(stamp: int) -> Any:
+
+@njit(cache=True)
+def add_thruster_power(thrust, acc):  # pragma: no cover - compiled
+    """acc[i] += electrical power of ROV i's thrusters, W (the T200 fit of
+    :func:`aquachat.vehicle.thrusters.thruster_power`, its coefficients)."""
+    for i in range(thrust.shape[0]):
+        p = 0.0
+        for j in range(thrust.shape[1]):
+            f = thrust[i, j]
+            if f >= 0.0:
+                p += POWER_COEFF_FORWARD * f**1.5
+            else:
+                p += POWER_COEFF_REVERSE * (-f) ** 1.5
+        acc[i] += p
+
+
+def _make_control_all(stamp: int) -> Any:
     @njit(cache=True)
-    def control_step(t, dt, mode, eta, nu, progs, offsets, ref, integ, sat, gains, pv, vc,
-                     amat, sw, lo, hi, tables, nulls, kdim, kmat, scale, degraded, cmd, dem,
-                     ach):  # pragma: no cover - compiled
+    def control_all(t, dt, mode, eta, nu, progs, offsets, ref, integ, sat, gains, pv, vc,
+                    amat, sw, lo, hi, tables, nulls, kdim, kmat, scale, degraded, cmd, dem,
+                    ach):  # pragma: no cover - compiled
         """One control step of every vehicle (layouts in :class:`BatchedControl`); returns the
         index of a vehicle whose allocation failed (its status in ``ach[i, 0]``), else -1."""
         if stamp == -1:
@@ -361,17 +398,17 @@ def _make_control_step(stamp: int) -> Any:
                     cmd[i, j] *= scale[i, j]
         return -1
 
-    return control_step
+    return control_all
 
 
-def _make_detection_step(stamp: int) -> Any:
+def _make_detect_all(stamp: int) -> Any:
     @njit(cache=True)
-    def detection_step(lanes, thrust, prev_cmd, true_health, noise, pk, reads_command,
-                       report_rpm, fstate, istate, params, new, wd, cur, rpm, zeros, snap_f,
-                       snap_i, flags):  # pragma: no cover - compiled
-        """Telemetry and detector update of each active vehicle ``lanes[a]``; a vehicle whose
-        update declares or withdraws anything gets its state back and ``flags[a] = 1``;
-        returns the number flagged."""
+    def detect_all(lanes, thrust, prev_cmd, true_health, noise, pk, reads_command, report_rpm,
+                   fstate, istate, params, new, wd, cur, rpm, zeros, snap_f, snap_i,
+                   flags):  # pragma: no cover - compiled
+        """Telemetry and detector update of each active vehicle ``lanes[a]`` (noise row ``a``);
+        a vehicle whose update declares or withdraws anything gets its state back and
+        ``flags[a] = 1``; returns the number flagged."""
         if stamp == -1:
             return -1
         flagged = 0
@@ -408,11 +445,116 @@ def _make_detection_step(stamp: int) -> Any:
                 flags[a] = 0
         return flagged
 
+    return detect_all
+
+
+_control_all = _make_control_all(DEPENDENCY_STAMP)
+_detect_all = _make_detect_all(DEPENDENCY_STAMP)
+
+
+def _make_control_step(stamp: int) -> Any:
+    @njit(cache=True)
+    def control_step(t, dt, mode, eta, nu, progs, offsets, ref, integ, sat, gains, pv, vc,
+                     amat, sw, lo, hi, tables, nulls, kdim, kmat, scale, degraded, cmd, dem,
+                     ach):  # pragma: no cover - compiled
+        """One control step of every vehicle: :func:`_control_all` (the executor's step)."""
+        if stamp == -1:
+            return -2
+        return _control_all(t, dt, mode, eta, nu, progs, offsets, ref, integ, sat, gains, pv,
+                            vc, amat, sw, lo, hi, tables, nulls, kdim, kmat, scale, degraded,
+                            cmd, dem, ach)
+
+    return control_step
+
+
+def _make_detection_step(stamp: int) -> Any:
+    @njit(cache=True)
+    def detection_step(lanes, thrust, prev_cmd, true_health, noise, pk, reads_command,
+                       report_rpm, fstate, istate, params, new, wd, cur, rpm, zeros, snap_f,
+                       snap_i, flags):  # pragma: no cover - compiled
+        """Telemetry and detector update of every active vehicle: :func:`_detect_all`."""
+        if stamp == -1:
+            return -1
+        return _detect_all(lanes, thrust, prev_cmd, true_health, noise, pk, reads_command,
+                           report_rpm, fstate, istate, params, new, wd, cur, rpm, zeros,
+                           snap_f, snap_i, flags)
+
     return detection_step
+
+
+def _make_fleet_steps(stamp: int) -> Any:
+    @njit(cache=True)
+    def fleet_steps(k0, k_stop, resume, rec_every, dt, time, control, detection, detect, noise,
+                    separation, plant, efficiency, degraded_true, parked_idx, park_eta,
+                    power_acc, backup):  # pragma: no cover - compiled
+        """The executor's steps ``k0 .. k_stop - 1`` with no Python event: per step detection
+        (noise ``noise[k - k0 - resume]``), separation check, control, plant step (``prev_cmd =
+        cmd``, degraded propellers, RK4, parked ROVs held, thruster power summed), as
+        :meth:`aquachat.mission.executor._Executor.run` does them; ``resume``: step ``k0``
+        begins at its plant step (Python recorded it). Stops where Python must act (a
+        ``STAGE_*`` code): after the control of a step ``k % rec_every == 0``, or early.
+        Returns ``(k, stage, plant time (s), vehicle whose allocation failed or -1)``."""
+        if stamp == -1:
+            return k0, -1, time, -1
+        (mode, eta, nu, progs, offsets, ref, integ, sat, gains, pv, vc, amat, sw, lo, hi,
+         tables, nulls, kdim, kmat, scale, degraded, cmd, dem, ach) = control
+        (lanes, thrust, prev_cmd, true_health, pk, reads_command, report_rpm, fstate, istate,
+         params, new, wd, cur, rpm, zeros, snap_f, snap_i, flags) = detection
+        pairs, limit, sep_state = separation
+        (tau_d, water, kplant, tconst, ppv, pdt, nsub, vmax, wmax, status, plo, phi) = plant
+        n = eta.shape[0]
+        base = k0 + 1 if resume else k0
+        for k in range(k0, k_stop):
+            t = k * dt
+            if k >= base:
+                if detect:
+                    if _detect_all(lanes, thrust, prev_cmd, true_health, noise[k - base], pk,
+                                   reads_command, report_rpm, fstate, istate, params, new, wd,
+                                   cur, rpm, zeros, snap_f, snap_i, flags) > 0:
+                        return k, STAGE_DETECTED, time, -1
+                if _separation_kernel(eta, pairs, limit, t, sep_state):
+                    return k, STAGE_SEPARATED, time, -1
+                bad = _control_all(t, dt, mode, eta, nu, progs, offsets, ref, integ, sat, gains,
+                                   pv, vc, amat, sw, lo, hi, tables, nulls, kdim, kmat, scale,
+                                   degraded, cmd, dem, ach)
+                if bad >= 0:
+                    return k, STAGE_CONTROL, time, bad
+                if k % rec_every == 0:
+                    return k, STAGE_RECORD, time, -1
+            for i in range(n):
+                for j in range(6):
+                    backup[i, 0, j] = eta[i, j]
+                    backup[i, 1, j] = nu[i, j]
+                    backup[i, 2, j] = thrust[i, j]
+                    backup[i, 3, j] = cmd[i, j]
+                    if detect:
+                        prev_cmd[i, j] = cmd[i, j]
+                    if degraded_true:
+                        cmd[i, j] *= efficiency[i, j]
+            if rk4_batch(eta, nu, thrust, cmd, tau_d, water, kplant, tconst, ppv, pdt, nsub,
+                         vmax, wmax, status, plo, phi):
+                for i in range(n):  # undone: Physics.step runs it again and raises
+                    for j in range(6):
+                        eta[i, j] = backup[i, 0, j]
+                        nu[i, j] = backup[i, 1, j]
+                        thrust[i, j] = backup[i, 2, j]
+                        cmd[i, j] = backup[i, 3, j]
+                return k, STAGE_ADVANCE, time, -1
+            time += pdt
+            for i in parked_idx:
+                for j in range(6):
+                    eta[i, j] = park_eta[i, j]
+                    nu[i, j] = 0.0
+                    thrust[i, j] = 0.0
+            add_thruster_power(thrust, power_acc)
+        return k_stop, STAGE_START, time, -1
+
+    return fleet_steps
 
 
 control_step = _make_control_step(DEPENDENCY_STAMP)
 detection_step = _make_detection_step(DEPENDENCY_STAMP)
+fleet_steps = _make_fleet_steps(DEPENDENCY_STAMP)
 
 
 # ---------------------------------------------------------------------- the batch state
@@ -461,7 +603,15 @@ class BatchedControl:
         self._can = [self._batchable(task) for task in self.tasks]
         self._traj: list[Any] = [None] * n
         self._alloc: list[Any] = [None] * n
+        self._starts: list[float] = []
+        self._seen_traj: list[Any] = [None] * n
+        self._seen_alloc: list[Any] = [None] * n
+        self._parking_changed = True
+        self._python: list[int] = []
+        self._python_ref: list[int] = []
         self._compiled = np.zeros(n, dtype=np.bool_)
+        self.fusable = False
+        """Every unparked vehicle is stepped by the compiled control (after :meth:`refresh`)."""
 
     @staticmethod
     def _batchable(task: TrackingTask) -> bool:
@@ -502,47 +652,84 @@ class BatchedControl:
             self.progs = wider
         self.progs[i, : prog.size] = prog
 
+    def refresh(self, t: float, parked: NDArray[np.bool_]) -> list[int]:
+        """Set each vehicle's mode for the step at ``t`` (s) (re-reading a task's new
+        trajectory or allocator; ``parked`` only after :meth:`parking_changed`); the vehicles
+        stepped in Python (:data:`MODE_PYTHON`). A vehicle whose reference is sampled in
+        Python gets it here."""
+        tasks = self.tasks
+        trajs = list(map(_TRAJECTORY_OF, tasks))
+        allocs = list(map(_ALLOCATOR_OF, tasks))
+        starts = list(map(_START_OF, tasks))
+        unchanged = (not self._parking_changed
+                     and not any(map(is_not, trajs, self._seen_traj))
+                     and not any(map(is_not, allocs, self._seen_alloc))
+                     and starts == self._starts)
+        if not unchanged:
+            self._seen_traj, self._seen_alloc, self._starts = trajs, allocs, starts
+            self._parking_changed = False
+            self._python = []
+            self._python_ref = []
+            for i in range(self.n):
+                self.mode[i] = self._mode_of(i, bool(parked[i]))
+                if self.mode[i] == MODE_PYTHON:
+                    self._python.append(i)
+                elif self.mode[i] == MODE_PYTHON_REF:
+                    self._python_ref.append(i)
+            self.fusable = not self._python and not self._python_ref
+        for i in self._python_ref:
+            tasks[i].reference(t)  # writes task.ref, a row of self.ref
+        return self._python
+
+    def parking_changed(self) -> None:
+        """The caller changed its ``parked`` flags (:meth:`refresh` reads them again)."""
+        self._parking_changed = True
+
+    def _mode_of(self, i: int, parked: bool) -> int:
+        """Vehicle ``i``'s mode (re-reading its task's allocator and trajectory when new)."""
+        if parked:
+            return MODE_PARKED
+        task = self.tasks[i]
+        if not self._can[i]:
+            return MODE_PYTHON
+        if task.allocator is not self._alloc[i] and not self._read_allocator(i):
+            self._can[i] = False
+            return MODE_PYTHON
+        if task.trajectory is not self._traj[i] or task.trajectory_start != self.offsets[i]:
+            self._read_trajectory(i)
+        return MODE_COMPILED if self._compiled[i] else MODE_PYTHON_REF
+
+    def arrays(self, eta: NDArray[np.float64], nu: NDArray[np.float64],
+               cmd: NDArray[np.float64], dem: NDArray[np.float64], ach: NDArray[np.float64],
+               scale: NDArray[np.float64], degraded: bool) -> tuple[Any, ...]:
+        """The control arguments of :func:`fleet_steps` (after :meth:`refresh`)."""
+        return (self.mode, eta, nu, self.progs, self.offsets, self.ref, self.integ, self.sat,
+                self.gains, self.pv, self.vc, self.amat, self.sw, self.lo, self.hi,
+                self.tables, self.nulls, self.kdim, self.kmat, scale, degraded, cmd, dem, ach)
+
     def step(self, t: float, parked: NDArray[np.bool_], eta: NDArray[np.float64],
              nu: NDArray[np.float64], cmd: NDArray[np.float64], dem: NDArray[np.float64],
              ach: NDArray[np.float64], scale: NDArray[np.float64], degraded: bool) -> None:
         """Thrust command ``cmd`` (n, 6), N, demanded and achieved forces ``dem``, ``ach`` (n,
         6) of every vehicle at ``t`` (s), as ``TrackingTask.command_into`` per vehicle would
         (a parked one: zeros; ``cmd`` scaled by ``scale`` when ``degraded``)."""
+        python = self.refresh(t, parked)
+        bad = control_step(t, self.dt, self.mode, eta, nu, self.progs, self.offsets, self.ref,
+                           self.integ, self.sat, self.gains, self.pv, self.vc, self.amat,
+                           self.sw, self.lo, self.hi, self.tables, self.nulls, self.kdim,
+                           self.kmat, scale, degraded, cmd, dem, ach)
+        if bad >= 0:
+            self.raise_failed(bad, dem)
         tasks = self.tasks
-        mode = self.mode
-        python = []
-        for i, task in enumerate(tasks):
-            if parked[i]:
-                mode[i] = MODE_PARKED
-                continue
-            if not self._can[i]:
-                mode[i] = MODE_PYTHON
-                python.append(i)
-                continue
-            if task.allocator is not self._alloc[i] and not self._read_allocator(i):
-                self._can[i] = False
-                mode[i] = MODE_PYTHON
-                python.append(i)
-                continue
-            if task._trajectory is not self._traj[i] or task._t_offset != self.offsets[i]:
-                self._read_trajectory(i)
-            if self._compiled[i]:
-                mode[i] = MODE_COMPILED
-            else:
-                mode[i] = MODE_PYTHON_REF
-                task.reference(t)  # writes task.ref, a row of self.ref
-        bad = control_step(t, self.dt, mode, eta, nu, self.progs,
-                           self.offsets, self.ref, self.integ, self.sat, self.gains, self.pv,
-                           self.vc, self.amat, self.sw, self.lo, self.hi, self.tables,
-                           self.nulls, self.kdim, self.kmat, scale, degraded, cmd, dem, ach)
-        if bad >= 0:  # the allocator's own error (same message as the per-vehicle path)
-            tasks[bad].allocator.solve(dem[bad])
-            raise RuntimeError(f"thrust allocation of vehicle {bad} failed (status "
-                               f"{int(ach[bad, 0])})")
         for i in python:
             tasks[i].command_into(eta[i], nu[i], t, cmd[i], dem[i], ach[i])
             if degraded:
                 cmd[i] *= scale[i]
+
+    def raise_failed(self, i: int, dem: NDArray[np.float64]) -> None:
+        """Vehicle ``i``'s allocation failed: raise the allocator's own error."""
+        self.tasks[i].allocator.solve(dem[i])
+        raise RuntimeError(f"thrust allocation of vehicle {i} failed")
 
 
 class BatchedDetection:
@@ -579,6 +766,8 @@ class BatchedDetection:
         self.zeros = np.zeros(N_THRUSTERS)
         self.snap_f = np.zeros(self.fstate.shape[1:])
         self.snap_i = np.zeros(self.istate.shape[1:], dtype=np.int64)
+        self._stream = np.zeros(0)
+        self._cursor = 0
         self.telemetry = telemetry
         self.pk = np.asarray(telemetry._pk, dtype=np.float64)
         self.reads_command = telemetry.degraded_reads == "command"
@@ -601,11 +790,37 @@ class BatchedDetection:
         m = self.lanes.shape[0]
         if m == 0:
             return 0
-        noise = rng.standard_normal((m, 2 * N_THRUSTERS))
+        noise = self.noise(rng, 1)[0]
+        self.consume(1)
         return int(detection_step(self.lanes, thrust, prev_cmd, true_health, noise, self.pk,
                                   self.reads_command, self.report_rpm, self.fstate,
                                   self.istate, self.params, self.new, self.wd, self.cur,
                                   self.rpm, self.zeros, self.snap_f, self.snap_i, self.flags))
+
+    def noise(self, rng: np.random.Generator, steps: int) -> NDArray[np.float64]:
+        """The telemetry noise of the next ``steps`` steps (steps, lanes, 12), not yet
+        consumed (:meth:`consume`): the generator's normals in order, drawn ahead in blocks
+        (``standard_normal(a)`` then ``standard_normal(b)`` are ``standard_normal(a + b)``),
+        so every step gets exactly the numbers ``TelemetryModel.measure`` would draw."""
+        need = steps * self.lanes.shape[0] * 2 * N_THRUSTERS
+        left = self._stream.shape[0] - self._cursor
+        if need > left:
+            fresh = rng.standard_normal(max(need - left, _NOISE_BLOCK))
+            self._stream = np.concatenate([self._stream[self._cursor:], fresh])
+            self._cursor = 0
+        view = self._stream[self._cursor:self._cursor + need]
+        return view.reshape(steps, self.lanes.shape[0], 2 * N_THRUSTERS)
+
+    def consume(self, steps: int) -> None:
+        """``steps`` steps of :meth:`noise` were used."""
+        self._cursor += steps * self.lanes.shape[0] * 2 * N_THRUSTERS
+
+    def arrays(self, thrust: NDArray[np.float64], prev_cmd: NDArray[np.float64],
+               true_health: NDArray[np.float64]) -> tuple[Any, ...]:
+        """The detection arguments of :func:`fleet_steps` but the noise."""
+        return (self.lanes, thrust, prev_cmd, true_health, self.pk, self.reads_command,
+                self.report_rpm, self.fstate, self.istate, self.params, self.new, self.wd,
+                self.cur, self.rpm, self.zeros, self.snap_f, self.snap_i, self.flags)
 
     def telemetry_of(self, a: int) -> Telemetry:
         """The telemetry lane ``a`` measured this step (what ``TelemetryModel.measure`` gave)."""

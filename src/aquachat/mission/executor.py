@@ -98,12 +98,22 @@ from dataclasses import replace
 from typing import Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from aquachat.guidance.geometry import Bounds, obstacles_from_scenario, point_clearance
 from aquachat.guidance.trajectory import HoldTrajectory
-from aquachat.mission.batch import BatchedControl, BatchedDetection
+from aquachat.mission.batch import (
+    STAGE_ADVANCE,
+    STAGE_CONTROL,
+    STAGE_DETECTED,
+    STAGE_RECORD,
+    STAGE_SEPARATED,
+    STAGE_START,
+    BatchedControl,
+    BatchedDetection,
+    add_thruster_power,
+    fleet_steps,
+)
 from aquachat.mission.battery import BLUEROV2_PACK, HOTEL_LOAD_W, BatteryModel, BatteryPack
 from aquachat.mission.config import PATH_MARGIN_M, MissionConfig
 from aquachat.mission.failsafe import Failsafe
@@ -151,7 +161,7 @@ from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.physics import Physics, SimulationDivergedError
 from aquachat.vehicle.sim import TrackingTask, VehicleSpec
 from aquachat.vehicle.thruster_config import N_THRUSTERS
-from aquachat.vehicle.thrusters import POWER_COEFF_FORWARD, POWER_COEFF_REVERSE, ThrusterParams
+from aquachat.vehicle.thrusters import ThrusterParams
 from aquachat.world.models import Scenario
 
 __all__ = [
@@ -176,19 +186,22 @@ __all__ = [
 ProgressCallback = Callable[[float, float], None]
 
 
-@njit(cache=True)
-def _add_thruster_power(thrust, acc):  # pragma: no cover - compiled
-    """acc[i] += electrical power of ROV i's thrusters, W (the T200 fit of
-    :func:`aquachat.vehicle.thrusters.thruster_power`, its coefficients)."""
-    for i in range(thrust.shape[0]):
-        p = 0.0
-        for j in range(thrust.shape[1]):
-            f = thrust[i, j]
-            if f >= 0.0:
-                p += POWER_COEFF_FORWARD * f**1.5
-            else:
-                p += POWER_COEFF_REVERSE * (-f) ** 1.5
-        acc[i] += p
+_RESUME = -1
+"""Loop stage after a recorded step whose control the batch ran: its plant step is next."""
+
+
+def _first_step_at(t: float, dt: float) -> int:
+    """The first control step ``k`` with ``k * dt >= t`` (``t`` in s; a huge number for inf)."""
+    if t == math.inf:
+        return 1 << 62
+    if not t > 0.0:
+        return 0
+    k = math.ceil(t / dt)
+    while k > 0 and (k - 1) * dt >= t:
+        k -= 1
+    while k * dt < t:
+        k += 1
+    return k
 
 
 def _pack(cfg: MissionConfig) -> BatteryPack:
@@ -418,6 +431,8 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
         self.parked = np.zeros(n, dtype=bool)
         self.park_eta = np.zeros((n, 6))
         self.parked_idx: list[int] = []
+        self._parked_rows = np.zeros(0, dtype=np.int64)
+        self._backup = np.zeros((n, 4, N_THRUSTERS))
         self.active: list[RovState] = list(self.rovs)
         self.changed = True
         self.next_seg_t = -math.inf
@@ -578,36 +593,56 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
         progress_every = max(1, int(round(1.0 / dt)))
         self._start()
         k = 0
+        stage = STAGE_START
         while True:
+            if self._batch is not None and k > 0 and stage in (STAGE_START, _RESUME):
+                k, stage = self._fleet_steps(k, stage == _RESUME, max_steps, rec_every,
+                                             progress_every if progress is not None else 0)
             t = k * dt
             self.t_now = t
-            if t >= self.next_fault_t:
-                self.inject_due(t)
-            if k > 0:
-                self.detect_step(k, t)
-            if t >= self.next_seg_t or self.changed:
-                self.sequence_step(t)
-            changed = self.changed
-            if changed:
-                self.changed = False
-                self._update_parking()
-            ended = self._ended(k, t, changed, max_steps)
-            crossed = self.separation.step(self.phys.eta, t)
+            ended = False
+            if stage <= STAGE_DETECTED:
+                if stage == STAGE_START:
+                    if t >= self.next_fault_t:
+                        self.inject_due(t)
+                    if k > 0:
+                        self.detect_step(k, t)
+                else:  # the batch ran this step's detection; these ROVs need their detector
+                    self._after_detection(t)
+                if t >= self.next_seg_t or self.changed:
+                    self.sequence_step(t)
+                changed = self.changed
+                if changed:
+                    self.changed = False
+                    self._update_parking()
+                ended = self._ended(k, t, changed, max_steps)
+                crossed = self.separation.step(self.phys.eta, t)
+            elif stage == STAGE_SEPARATED:  # the batch ran this step's separation check
+                self.separation.last_t = t
+                crossed = self.separation._flip(t)
+            else:
+                crossed = []
             if crossed:
                 self._separation_changed(t, crossed)
-            self._control(t)
-            if k % rec_every == 0 or ended:
-                self._drain_batteries()
-                self._record(t)
-                if self.realistic:
-                    self._navigation_errors()
-                self.safety_check(t)
-            if ended:
-                break
-            if progress is not None and k % progress_every == 0:
-                progress(t, max(self.total_estimate, t))
+            if stage <= STAGE_SEPARATED:
+                self._control(t)
+            if stage not in (STAGE_ADVANCE, _RESUME):  # (STAGE_RECORD: control done)
+                if k % rec_every == 0 or ended:
+                    self._drain_batteries()
+                    self._record(t)
+                    if self.realistic:
+                        self._navigation_errors()
+                    self.safety_check(t)
+                if ended:
+                    break
+                if progress is not None and k % progress_every == 0:
+                    progress(t, max(self.total_estimate, t))
+            if stage == STAGE_RECORD:
+                stage = _RESUME  # the batch goes on with this step's plant step
+                continue
             self._advance_plant()
             k += 1
+            stage = STAGE_START
         self.samples.flush()
         sim_time = k * dt
         wall = time.perf_counter() - wall0
@@ -650,6 +685,9 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
                 self._start_lane(r.i, self.t_now)  # leaves the station: navigation restarts
             parked[r.i] = p
         self.parked_idx = [int(i) for i in np.flatnonzero(parked)]
+        self._parked_rows = np.array(self.parked_idx, dtype=np.int64)
+        if self._batch is not None:
+            self._batch.parking_changed()
         self.active = [r for r in self.rovs if not parked[r.i]]
         self._build_lanes()
 
@@ -740,14 +778,86 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
             batch.set_lanes([lane[0] for lane in lanes])
             self._det_lanes = lanes
         flagged = batch.step(self.phys.thrust, self.prev_cmd, self.true_health, self.tel_rng)
-        if not flagged and not self.degraded_est:
-            return
+        if flagged or self.degraded_est:
+            self._after_detection(t)
+
+    def _after_detection(self, t: float) -> None:
+        """After the batch's detection at ``t`` (s): the ROVs it flagged are updated by their
+        own detector and their detections handled, ROV by ROV in order, with the refinement of
+        degraded estimates (:meth:`FaultHandling._telemetry_step`)."""
+        batch = self._det_batch
+        assert batch is not None
         flags = batch.flags
-        for a, (i, _, prev_cmd, _, detector) in enumerate(lanes):
+        for a, (i, _, prev_cmd, _, detector) in enumerate(self._det_lanes or ()):
             if flags[a]:
                 self.handle_detections(i, t, detector.update(t, prev_cmd, batch.telemetry_of(a)))
             if self.degraded_est:
                 self._refine_estimate(i, detector.health)
+
+    def _fused_ready(self) -> bool:
+        """The next steps need no Python until an event: ideal conditions, every unparked ROV on
+        the compiled control, nothing changed, no failure to begin, no degraded estimate to
+        refine, no current, the detector's detection batched."""
+        if self.changed or self.degraded_est or self.use_current:
+            return False
+        if self.failure is not None and not self.failsafe_active:
+            return False
+        if self._det_batch is None or self.phys.thrust is not self._tel_thrust:
+            return False
+        if self._tel_lanes is not self._det_lanes:
+            self._det_batch.set_lanes([lane[0] for lane in self._tel_lanes])
+            self._det_lanes = self._tel_lanes
+        return self.phys.eta is self._lanes_eta
+
+    def _fleet_steps(self, k: int, resume: bool, max_steps: int, rec_every: int,
+                     progress_every: int) -> tuple[int, int]:
+        """Run steps ``k ..`` in the compiled :func:`fleet_steps` (``resume``: from step ``k``'s
+        plant step, after Python recorded it) up to the next step that needs Python (a
+        sequencing or fault time, a progress step, the time limit), the control of a recorded
+        step, or an event inside (a detection, a separation crossing, a divergence, a failed
+        allocation); the step it stopped at and its ``STAGE_*``. Nothing run: ``(k,
+        STAGE_START)``, or ``(k, STAGE_ADVANCE)`` with ``resume``."""
+        batch = self._batch
+        assert batch is not None
+        dt = self.cfg.dt
+        nothing = (k, STAGE_ADVANCE if resume else STAGE_START)
+        stop = min(max_steps, _first_step_at(self.next_seg_t, dt),
+                   _first_step_at(self.next_fault_t, dt))
+        first = k + 1 if resume else k  # the first step the batch begins
+        stop = min(stop, first + (-first) % rec_every + 1)  # it ends after a recorded one
+        if progress_every:
+            stop = min(stop, first + (-first) % progress_every)
+        if stop <= k or not self._fused_ready():
+            return nothing
+        batch.refresh(k * dt, self.parked)
+        if not batch.fusable:
+            return nothing
+        phys = self.phys
+        control = batch.arrays(phys.eta, phys.nu, self.cmd, self.dem, self.ach, self.cmd_scale,
+                               self.degraded_est)
+        det = self._det_batch
+        detect = det is not None and det.lanes.shape[0] > 0
+        assert det is not None  # _fused_ready: the detection is batched
+        detection = det.arrays(phys.thrust, self.prev_cmd, self.true_health)
+        base = first
+        noise = det.noise(self.tel_rng, stop - base)
+        sep = self.separation
+        plant = (phys.disturbance_buffer, phys.water_buffer, phys._kplant, phys._tconst,
+                 phys._pv, phys.dt, phys.substeps, phys.max_speed, phys.max_rate, phys._status,
+                 phys._lo, phys._hi)
+        k_out, stage, phys.time, bad = fleet_steps(
+            k, stop, resume, rec_every, dt, phys.time, control, detection, detect, noise,
+            (sep.pairs, sep.limit, sep.state), plant, self.efficiency, self.degraded_true,
+            self._parked_rows, self.park_eta, self.power_acc, self._backup)
+        ran_at_out = stage != STAGE_START and k_out >= base  # detection, separation of k_out
+        det.consume(max(k_out - base, 0) + int(ran_at_out))
+        self.since_power += k_out - k
+        last = k_out if ran_at_out and stage != STAGE_DETECTED else k_out - 1
+        if last >= base:
+            sep.last_t = last * dt
+        if stage == STAGE_CONTROL:  # the allocator's own error, as the per-vehicle path
+            batch.raise_failed(bad, self.dem)
+        return k_out, stage
 
     def _navigation_errors(self) -> None:
         """Add this recorded step's estimate - truth errors of the unparked ROVs."""
@@ -810,14 +920,14 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
         samples = self.samples
         refs, extra = samples.refs, samples.extra
         parked = self.parked
-        for r in self.rovs:
-            i = r.i
-            if not parked[i]:
-                refs[i] = self.tasks[i].ref  # the reference of this step's command
-            extra[i, 0] = self.batteries[i].soc_pct
-            extra[i, 1] = r.exec_index
-            extra[i, 2] = r.plan_battery
-            extra[i, 3] = r.phase
+        bats = self.batteries
+        extra[:] = [(bats[r.i].soc_pct, r.exec_index, r.plan_battery, r.phase) for r in self.rovs]
+        if self._batch is not None:  # the tasks' references are rows of the batch's
+            np.copyto(refs, self._batch.ref, where=~parked[:, None])
+        else:
+            for r in self.rovs:
+                if not parked[r.i]:
+                    refs[r.i] = self.tasks[r.i].ref  # the reference of this step's command
         phys = self.phys
         nav = ({"nav_eta": self.nav_eta, "nav_nu": self.nav_nu, "parked": parked}
                if self.realistic else {})
@@ -851,7 +961,7 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
             phys.eta[i] = self.park_eta[i]
             phys.nu[i] = 0.0
             phys.thrust[i] = 0.0
-        _add_thruster_power(phys.thrust, self.power_acc)
+        add_thruster_power(phys.thrust, self.power_acc)
         self.since_power += 1
 
     # ------------------------------------------------------------------ result
