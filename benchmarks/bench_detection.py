@@ -13,8 +13,11 @@ Run ``python benchmarks/bench_detection.py [--runs 200] [--seed 0] [--long-runs 
    thrust coefficient each drawn from +-30 % (:func:`aquachat.bench.detection.evaluate_robust`;
    onset U(20, 30) s, the time before it the detector's learning time): failed, degraded 0.6
    and 0.8 (a fouled or damaged prop: the telemetry follows the command), each with rpm +
-   current telemetry and with none (the stock Basic ESC: motion alone), and a weak motor 0.6
-   (telemetry follows the thrust) with telemetry. ``--robust-only`` runs just this part.
+   current telemetry and with none (the stock Basic ESC: motion alone), a weak motor 0.6
+   (telemetry follows the thrust) with telemetry, fault-free runs, and -- motion alone -- the
+   same with +-30 % on every vehicle parameter too (mass, inertia, added mass, damping,
+   buoyancy) and the detector's ``plant_error_band = 0.3``. ``--robust-only`` runs just this
+   part; ``--cases NAME,...`` picks rows by name.
 4. Cost per ``FaultDetector.update`` (µs; telemetry only, and with the motion estimator) and per
    ``TelemetryModel.measure``, with the ratio to one ``Physics.step`` of one vehicle measured in
    the same run (the baseline).
@@ -33,62 +36,78 @@ from aquachat.mission.detection import DetectorParams, FaultDetector
 from aquachat.mission.telemetry import TelemetryModel
 from aquachat.vehicle.physics import Physics
 
-__all__ = ["ROBUST_CASES", "main", "per_call_us", "print_stats", "robust_table"]
+__all__ = ["ROBUST_CASES", "main", "per_call_us", "print_stats", "robust_row", "robust_table"]
 
-ROBUST_CASES: tuple[tuple[str, float | None, str, tuple[str, ...]], ...] = (
-    ("failed", 0.0, "command", ("rpm+current", "none")),
-    ("degraded 0.6 (prop)", 0.6, "command", ("rpm+current", "none")),
-    ("degraded 0.8 (prop)", 0.8, "command", ("rpm+current", "none")),
-    ("weak motor 0.6", 0.6, "thrust", ("rpm+current",)),
+ROBUST_CASES: tuple[tuple[str, float | None, str, tuple[str, ...], float], ...] = (
+    ("failed", 0.0, "command", ("rpm+current", "none"), 0.0),
+    ("degraded 0.6 (prop)", 0.6, "command", ("rpm+current", "none"), 0.0),
+    ("degraded 0.8 (prop)", 0.8, "command", ("rpm+current", "none"), 0.0),
+    ("weak motor 0.6", 0.6, "thrust", ("rpm+current",), 0.0),
+    ("fault-free", None, "command", ("rpm+current", "none"), 0.0),
+    ("whole plant: failed", 0.0, "command", ("none",), 0.3),
+    ("whole plant: degraded 0.6 (prop)", 0.6, "command", ("none",), 0.3),
+    ("whole plant: fault-free", None, "command", ("none",), 0.3),
 )
-"""(name, health, what the telemetry of a degraded thruster follows, ESC telemetry modes) of the
-robust table; the false alarms are counted over every run's fault-free time before its onset and
-on the healthy thrusters after it."""
+"""(name, health, what the telemetry of a degraded thruster follows, ESC telemetry modes, the
+relative error of every other vehicle parameter, which the detector is told as its
+``plant_error_band``) of the robust table; false alarms are counted over every run's fault-free
+time before its onset, a thruster other than the faulty one declared after it is counted apart.
+"""
 
 
-def robust_table(runs: int, seed: int) -> list[str]:
+def robust_row(
+    name: str, health: float | None, reads: str, esc: str, plant_error: float, runs: int,
+    seed: int,
+) -> str:
+    """One Markdown row of the robust table (see :func:`robust_table`)."""
+    params = DetectorParams(plant_error_band=plant_error)
+    t0 = time.perf_counter()
+    st = evaluate_robust(
+        health, runs, np.random.default_rng(seed), esc=esc, degraded_reads=reads,  # type: ignore[arg-type]
+        hydro_fraction=plant_error, params=params,
+    )
+    wall = time.perf_counter() - t0
+    d = st.delays()
+    delay = (
+        "—"
+        if health is None or d.size == 0
+        else f"{np.median(d):.2f} / {np.percentile(d, 95):.2f} / {d.max():.2f}"
+    )
+    missed = "—" if health is None else f"{st.missed()} of {st.n_faulty}"
+    fast = "—" if health is None else f"{int(np.sum(d < 3.0))} of {st.n_faulty}"
+    before = sum(
+        1 for o in st.outcomes for x in o.false_alarms if o.fault is None or x.t < o.fault.at_s
+    )
+    wrong = sum(
+        1
+        for o in st.outcomes
+        if o.fault is not None and any(x.t >= o.fault.at_s for x in o.false_alarms)
+    )
+    wrong_txt = "—" if health is None else str(wrong)
+    hours = st.fault_free_hours
+    return (
+        f"| {name} | {esc} | {st.n_runs} | {before / hours:.2f} ({before}, {hours:.2f} h) | "
+        f"{wrong_txt} | {missed} | {fast} | {delay} | {wall:.0f} |"
+    )
+
+
+def robust_table(runs: int, seed: int, names: set[str] | None = None) -> list[str]:
     """Markdown rows of the robust detector table (see the module docstring): per case and ESC
-    telemetry, false alarms per hour of healthy operation (before each run's onset; count and
-    hours), runs in which another thruster was also declared after the onset (misattribution
-    while the estimate re-converges), missed detections, faults found within 3 s, detection
-    delay mean / p95 / max."""
+    telemetry, false alarms per hour of healthy operation (before each run's onset, or the
+    whole run; count and hours), runs in which a thruster other than the faulty one was declared
+    after the onset, missed detections, faults found within 3 s, detection delay median / p95 /
+    worst; only the cases in ``names`` when given."""
     rows = [
         "| case | ESC telemetry | runs | false alarms, healthy vehicle: per h (count, h) | "
-        "other thruster blamed after the onset (runs) | missed | found < 3 s | "
-        "delay mean / p95 / max (s) | wall (s) |",
+        "wrong thruster declared after the onset (runs) | missed | found < 3 s | "
+        "delay median / p95 / worst (s) | wall (s) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
-    for name, health, reads, escs in ROBUST_CASES:
+    for name, health, reads, escs, plant_error in ROBUST_CASES:
+        if names is not None and name not in names:
+            continue
         for esc in escs:
-            t0 = time.perf_counter()
-            st = evaluate_robust(
-                health, runs, np.random.default_rng(seed), esc=esc, degraded_reads=reads  # type: ignore[arg-type]
-            )
-            wall = time.perf_counter() - t0
-            ds = st.delay_summary()
-            delay = (
-                "—"
-                if health is None
-                else f"{ds['mean']:.2f} / {ds['p95']:.2f} / {ds['max']:.2f}"
-            )
-            missed = "—" if health is None else f"{st.missed()} of {st.n_faulty}"
-            before = sum(
-                1
-                for o in st.outcomes
-                for d in o.false_alarms
-                if o.fault is None or d.t < o.fault.at_s
-            )
-            after_runs = sum(
-                1
-                for o in st.outcomes
-                if o.fault is not None and any(d.t >= o.fault.at_s for d in o.false_alarms)
-            )
-            hours = st.fault_free_hours
-            fast = f"{int(np.sum(st.delays() < 3.0))} of {st.n_faulty}"
-            rows.append(
-                f"| {name} | {esc} | {st.n_runs} | {before / hours:.2f} ({before}, "
-                f"{hours:.2f} h) | {after_runs} | {missed} | {fast} | {delay} | {wall:.0f} |"
-            )
+            rows.append(robust_row(name, health, reads, esc, plant_error, runs, seed))
             print(rows[-1], flush=True)
     return rows
 
@@ -120,12 +139,14 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--calls", type=int, default=20000)
     ap.add_argument("--robust-runs", type=int, default=100)
     ap.add_argument("--robust-only", action="store_true")
+    ap.add_argument("--cases", default=None, help="robust rows to run, comma-separated names")
     args = ap.parse_args(argv)
 
     if args.robust_runs > 0:
         print(f"\n## robust detector, +-30 % lag and thrust coefficient, {args.robust_runs} runs "
               "x 40 s per case, onset U(20, 30) s", flush=True)
-        robust_table(args.robust_runs, args.seed)
+        names = None if args.cases is None else set(args.cases.split(","))
+        robust_table(args.robust_runs, args.seed, names)
     if args.robust_only:
         return
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -323,6 +323,39 @@ def _random_helix(rng: np.random.Generator) -> HelixTrajectory:
     )
 
 
+def _random_course(
+    rng: np.random.Generator, max_current_n: float, gust_std_n: float
+) -> tuple[HelixTrajectory, CurrentModel]:
+    """A run's course: the benchmark helix (:func:`_random_helix`) and a constant current force
+    of uniform direction and magnitude ``U(0, max_current_n)`` N (NED) with gusts of std
+    ``gust_std_n`` N, drawn from ``rng`` in that order."""
+    traj = _random_helix(rng)
+    ang = rng.uniform(0.0, 2.0 * math.pi)
+    mag = rng.uniform(0.0, max_current_n)
+    current = CurrentModel(
+        force=(mag * math.cos(ang), mag * math.sin(ang), 0.0), gust_std=gust_std_n
+    )
+    return traj, current
+
+
+def _seeded_batch(
+    n_runs: int,
+    rng: np.random.Generator,
+    draw: Callable[[np.random.Generator], dict[str, Any]],
+    **fixed: Any,
+) -> DetectionStats:
+    """``n_runs`` runs of :func:`run_detection_case`, each on its own generator seeded from
+    ``rng``: ``draw(run_rng)`` gives the run's fault and drawn conditions (keyword arguments of
+    :func:`run_detection_case`, ``"fault"`` among them), ``fixed`` the rest."""
+    outcomes = []
+    for _ in range(int(n_runs)):
+        run_rng = np.random.default_rng(rng.integers(2**63))
+        drawn = draw(run_rng)
+        fault = drawn.pop("fault")
+        outcomes.append(run_detection_case(fault, run_rng, **drawn, **fixed))
+    return DetectionStats(tuple(outcomes))
+
+
 def _fault_cases(fault: FaultCase | Sequence[FaultCase] | None) -> tuple[FaultCase, ...]:
     """The injected faults of a run, by onset (at most one per thruster)."""
     if fault is None:
@@ -560,9 +593,8 @@ def evaluate_detection(
             f"evaluate_detection degraded_range = {degraded_range!r} must satisfy 0 < lo <= hi < 1"
         )
     _finite_positive("evaluate_detection", "noise_scale", noise_scale)
-    outcomes = []
-    for _ in range(int(n_runs)):
-        run_rng = np.random.default_rng(rng.integers(2**63))
+
+    def draw(run_rng: np.random.Generator) -> dict[str, Any]:
         tel = TelemetryModel.with_random_bias(
             run_rng,
             bias_std_a=0.02 * noise_scale,
@@ -571,33 +603,19 @@ def evaluate_detection(
             report_rpm=report_rpm,
             degraded_reads=degraded_reads,
         )
-        traj = _random_helix(run_rng)
-        ang = run_rng.uniform(0.0, 2.0 * math.pi)
-        mag = run_rng.uniform(0.0, max_current_n)
-        current = CurrentModel(
-            force=(mag * math.cos(ang), mag * math.sin(ang), 0.0), gust_std=gust_std_n
-        )
+        traj, current = _random_course(run_rng, max_current_n, gust_std_n)
         fault = None
         if run_rng.random() >= p_no_fault:
             thr = int(run_rng.integers(1, N_THRUSTERS + 1))
             at = float(run_rng.uniform(5.0, duration_s - 10.0))
             h = 0.0 if run_rng.random() < p_failed else float(run_rng.uniform(lo_d, hi_d))
             fault = FaultCase(thr, at, h)
-        outcomes.append(
-            run_detection_case(
-                fault,
-                run_rng,
-                duration_s=duration_s,
-                params=params,
-                telemetry=tel,
-                current=current,
-                trajectory=traj,
-                dt=dt,
-                motion=motion,
-                plant=plant,
-            )
-        )
-    return DetectionStats(tuple(outcomes))
+        return {"fault": fault, "telemetry": tel, "trajectory": traj, "current": current}
+
+    return _seeded_batch(
+        n_runs, rng, draw, duration_s=duration_s, params=params, dt=dt, motion=motion,
+        plant=plant,
+    )
 
 
 def evaluate_robust(
@@ -660,35 +678,21 @@ def evaluate_robust(
             f"evaluate_robust onset_range_s = {onset_range_s!r} must satisfy "
             f"0 <= lo <= hi < duration_s = {duration_s!r}"
         )
-    outcomes = []
-    for _ in range(int(n_runs)):
-        run_rng = np.random.default_rng(rng.integers(2**63))
+
+    def draw(run_rng: np.random.Generator) -> dict[str, Any]:
         plant_thr = ThrusterParams().perturbed(run_rng, fraction)
         plant = BlueROV2Params().perturbed(run_rng, hydro_fraction) if hydro_fraction else None
         tel = TelemetryModel.with_random_bias(run_rng, degraded_reads=degraded_reads)
-        traj = _random_helix(run_rng)
-        ang = run_rng.uniform(0.0, 2.0 * math.pi)
-        mag = run_rng.uniform(0.0, max_current_n)
-        current = CurrentModel(
-            force=(mag * math.cos(ang), mag * math.sin(ang), 0.0), gust_std=gust_std_n
-        )
+        traj, current = _random_course(run_rng, max_current_n, gust_std_n)
         fault = None
         if health is not None:
             thr = int(run_rng.integers(1, N_THRUSTERS + 1))
             fault = FaultCase(thr, float(run_rng.uniform(lo_s, hi_s)), float(health))
-        outcomes.append(
-            run_detection_case(
-                fault,
-                run_rng,
-                duration_s=duration_s,
-                params=params,
-                telemetry=tel,
-                current=current,
-                trajectory=traj,
-                dt=dt,
-                plant=plant,
-                plant_thrusters=plant_thr,
-                esc=esc,
-            )
-        )
-    return DetectionStats(tuple(outcomes))
+        return {
+            "fault": fault, "telemetry": tel, "trajectory": traj, "current": current,
+            "plant": plant, "plant_thrusters": plant_thr,
+        }
+
+    return _seeded_batch(
+        n_runs, rng, draw, duration_s=duration_s, params=params, dt=dt, esc=esc
+    )

@@ -39,32 +39,47 @@ it shows only in the motion, where the next path learns it.
 
 Motion path (when ``update`` gets ``nu`` and ``nu_dot_meas``)
 -------------------------------------------------------------
-A 9-state Kalman filter on ``theta = [d_1 - 1, ..., d_6 - 1, b_N, b_E, b_Z]`` (random walks)
-with the measurement model ``nu_dot_meas = 1/2 (f_k + f_k+1) + M^-1 (K diag(e_bar) (d - 1) +
-R^T b) + v``, ``f = nu_dot(eta, nu, K e)`` from the one dynamics function
+Model of one step: ``nu_dot_meas = 1/2 (f_k + f_k+1) + M^-1 (K diag(eff) e_bar + R^T b) + v``,
+``f`` the model's acceleration without thrust from the one dynamics function
 (:func:`aquachat.vehicle.kernels.dyn_row`), ``e_bar`` the mean expected thrust over the step,
-``b`` an unknown force (current, buoyancy error; north/east in the NED frame, so a steady
-current does not drift as the vehicle turns) and ``v`` the acceleration noise. Each thruster's
-column of the allocation matrix ``K`` is what identifies it.
+``eff`` each thruster's believed effectiveness, ``b`` an unknown force (current, buoyancy error;
+north/east in the NED frame, so a steady current does not drift as the vehicle turns) and ``v``
+the acceleration noise, widened per degree of freedom by the lag band (half the spread of the
+thrusts the lag band predicts) and by ``plant_error_band`` times the model's inertial and
+hydrodynamic terms (a plant that differs from the vehicle model within that band is noise, not
+a thrust deficit). Each thruster's column of the allocation matrix ``K`` identifies it.
 
-* Baseline: while a thruster is judged healthy its effectiveness ``d_i`` (the plant's thrust
-  coefficient against the nominal map, +-30 % in the robust benchmark) is averaged into a
-  baseline (time constant ``baseline_window_s``); after ``baseline_learn_s`` of samples whose
-  standard deviation is below ``baseline_max_std`` it is trusted.
-* Deficit ``rel = 1 - d_i / baseline_i`` (allowance ``motion_relative_threshold``), or against
-  the nominal 1 before the baseline is learnt (allowance ``motion_deficit_threshold``: 0.4, more
-  than any coefficient error). Its CUSUM above the allowance (deficit x s) opens a hypothesis;
-  it is confirmed at ``motion_cusum_h`` after at least ``motion_confirm_s`` (one thruster at a
-  time: the largest z-score; none for ``motion_holdoff_s`` after any declaration, and every
-  baseline is learnt afresh since the load moves to the others) and withdrawn when the CUSUM
-  returns to 0. Declared ``failed`` below ``fail_below``, else ``degraded`` with the relative
-  health; a degraded one is refined, and withdrawn when its deficit stays below half the
-  allowance for ``withdraw_s``.
+1. Baselines (the thrust-per-rpm^2 error, +-30 % in the robust benchmark): a 9-state Kalman
+   filter on ``[d_1 - 1, ..., d_6 - 1, b_N, b_E, b_Z]`` (prior ``effectiveness_prior_std``, slow
+   random walks; the force's random walk follows the gusts the controller answers, so the
+   closed loop does not bias ``d``). While no thruster is suspect each healthy thruster's
+   baseline is its estimate ``d_i``; it is trusted after ``baseline_learn_s`` of excited samples.
+2. Detection: a no-fault Kalman filter with ``eff = baseline x declared health`` (states: ``b``
+   as a random walk, and the deficits of declared degraded thrusters, refined) and, on its
+   innovations, Willsky and Jones' generalised likelihood ratio of "thruster i lost ``delta_i``
+   of its thrust at onset ``t0``" for every healthy thruster and an onset grid (one candidate
+   every ``glr_onset_step_s``, each kept ``glr_window_s``): the signature of a deficit through
+   the filter's response is propagated, so a force the filter absorbs is not evidence and a
+   step is told from a gust. ``glr_i`` (chi^2 units) is the best over the onsets.
+3. Isolation and confirmation: a candidate has ``glr_i >= glr_threshold``, ``delta_i`` at least
+   the allowance (``motion_relative_threshold`` against a trusted baseline, else
+   ``motion_deficit_threshold``), at least ``motion_min_deficit_n`` N of missing thrust, and
+   leads every other healthy thruster's ratio by ``glr_isolation`` (the innovations' direction
+   names one column of ``K``; the pairs whose moments are alike, 1/2, 3/4 and 5/6 with opposite
+   thrusts, are told apart by the force, so they wait for it). It must stay the one candidate
+   ``motion_confirm_s`` (one that stops being one after half of that is withdrawn: a
+   :class:`Withdrawal`); none for ``motion_holdoff_s`` after any declaration. Declared
+   ``failed`` when ``1 - delta_i < fail_below``, else ``degraded`` with health ``1 - delta_i``.
+4. After a declaration the signatures restart, the declared thruster's Kalman effectiveness
+   restarts at its declared health (it refines the health; re-declared ``failed`` below
+   ``fail_below``, withdrawn when the deficit stays below half the allowance for
+   ``withdraw_s``), and the healthy thrusters' estimates roll back 2 s (a fresh fault the
+   estimate absorbed before it was suspected does not stay in their baselines), trusted again
+   after ``baseline_learn_s``.
 
-Limits (measured by ``benchmarks/bench_detection.py``, docs/BENCHMARKS.md): on the benchmark
-helix the thrusters carry 1-5 N, so a motion-only deficit of 0.4 N-2 N competes with 1 N
-current gusts; a degraded 0.6 prop is found in about 3-5 s, a 0.8 prop often not at all, and a
-vertical-thruster failure is sometimes first blamed on a horizontal one (withdrawn later).
+Limits (``benchmarks/bench_detection.py``, docs/BENCHMARKS.md): the deficit a thruster shows
+is ``delta x`` its thrust, 1-5 N on the benchmark helix, so a lightly loaded thruster's fault is
+found later; a degraded 0.8 prop (a 20 % deficit) is at the edge of the baselines' accuracy.
 
 The health vector (:attr:`FaultDetector.health`) is what the allocator uses
 (``allocator.with_bounds(*thrusters.bounds(detector.health))``).
@@ -184,14 +199,8 @@ class DetectorParams:
         Relative thrust deficit against the learnt baseline the motion path must estimate
         before it declares (0 < value < 1; with ``glr_threshold``, ``glr_isolation`` and
         ``motion_confirm_s``).
-    baseline_window_s : float
-        Time constant of the learnt effectiveness baseline of each thruster (a running mean of
-        the well-determined motion estimates while the thruster is judged healthy), s.
     baseline_learn_s : float
         Well-determined time a thruster needs before its baseline is trusted, s.
-    baseline_max_std : float
-        A motion estimate counts for the baseline only when its standard deviation is below
-        this (the thruster is excited enough to be identified).
     glr_window_s, glr_onset_step_s : float
         The generalised likelihood ratio tests fault onsets on a grid: one candidate onset
         every ``glr_onset_step_s``, each kept for ``glr_window_s`` (the longest evidence), s.
@@ -242,14 +251,12 @@ class DetectorParams:
     lag_tolerance: float = 0.5
     effectiveness_prior_std: float = 0.2
     motion_relative_threshold: float = 0.12
-    baseline_window_s: float = 30.0
     baseline_learn_s: float = 10.0
-    baseline_max_std: float = 0.2
     withdraw_s: float = 3.0
     glr_window_s: float = 4.0
     glr_onset_step_s: float = 0.25
     glr_min_age_s: float = 0.2
-    motion_min_deficit_n: float = 0.25
+    motion_min_deficit_n: float = 0.1
     glr_threshold: float = 30.0
     glr_isolation: float = 10.0
     plant_error_band: float = 0.0
@@ -267,8 +274,6 @@ class DetectorParams:
             "disturbance_drift_n",
             "heave_drift_n",
             "motion_confirm_s",
-            "baseline_window_s",
-            "baseline_max_std",
             "withdraw_s",
             "glr_window_s",
             "glr_onset_step_s",
@@ -506,7 +511,7 @@ def _detector_kernel(
 _N_MOTION = N_THRUSTERS + 3  # effectiveness deficits (6) + body force bias X, Y, Z
 _BASELINE_DELAY_S = 2.0  # a declaration rolls the healthy baselines back this far, s
 _DECLARED_DRIFT = 0.05  # random walk of a declared degraded thruster's deficit, 1/sqrt(s)
-_DECLARED_PRIOR_STD = 0.1  # its prior std right after the declaration
+_DECLARED_PRIOR_STD = 0.3  # its prior std right after the declaration
 
 
 @njit(cache=True)
@@ -694,13 +699,14 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
     ``holdoff_s`` after a declaration) and withdrawn (``wd = 2``) when it stops being one after
     half of that. A declaration clears the signatures, lets the filter refine the thruster's
     deficit and starts the Kalman estimate of its effectiveness at the declared health.
-    Declared-degraded thrusters of this path are refined from that estimate and withdrawn
-    (``wd = 1``) when their deficit stays below half the allowance for ``withdraw_s``.
+    Declared-degraded thrusters of this path are refined from that estimate, re-declared
+    failed when it stays below ``fail_below`` for ``confirm_s``, and withdrawn (``wd = 1``)
+    when their deficit stays below half the allowance for ``withdraw_s``.
     Baselines (the Kalman effectiveness of each healthy thruster) learn while none is suspect.
 
     dp = [thr_abs, h, confirm_s, dt, fail_below, holdoff_s, F_max_fwd, F_max_rev, thr_rel,
-    n_window, n_learn, base_max_std, withdraw_s, h_iso, min_command_n, min_deficit_n, min_age,
-    deficit_prior_var]; mst = [has_prev, holdoff_left_s, steps_since_onset].
+    n_learn, withdraw_s, h_iso, min_command_n, min_deficit_n, min_age]; mst = [has_prev,
+    holdoff_left_s, steps_since_onset].
     """
     nt = kind.shape[0]
     nc = sig.shape[0]
@@ -710,14 +716,14 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
     dt = dp[3]
     fail_below = dp[4]
     thr_rel = dp[8]
-    h_iso = dp[13]
+    h_iso = dp[11]
     for i in range(nt):
         glr[i] = 0.0
         delta[i] = 0.0
         if kind[i] != 0:
             continue
         for c in range(nc):
-            if age[c] < dp[16] - 1e-12 or isum[c, i] <= 0.0:
+            if age[c] < dp[14] - 1e-12 or isum[c, i] <= 0.0:
                 continue
             d = ssum[c, i] / isum[c, i]
             g = ssum[c, i] * d
@@ -731,10 +737,10 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
         wd[i] = 0
         if kind[i] != 0:
             continue
-        allowance = thr_rel if bn[i] >= dp[10] else thr_abs
+        allowance = thr_rel if bn[i] >= dp[9] else thr_abs
         if glr[i] >= 0.5 * hmin and delta[i] >= 0.5 * allowance:
             suspect = True
-        if glr[i] < hmin or delta[i] < allowance or delta[i] * abs(e[i]) * base[i] < dp[15]:
+        if glr[i] < hmin or delta[i] < allowance or delta[i] * abs(e[i]) * base[i] < dp[13]:
             continue  # (a relative deficit of a lightly loaded thruster is a few newtons' noise)
         lead = True
         for j in range(nt):
@@ -742,11 +748,25 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
                 lead = False
         if lead:
             best = i
-    # refine or withdraw this path's degraded declarations; learn the baselines
+    # refine, re-declare failed or withdraw this path's degraded declarations
+    count = 0
     for i in range(nt):
         d = 1.0 + theta[i]
         if kind[i] == 1 and source[i] == 2:
-            thr = thr_rel if bn[i] >= dp[10] else thr_abs
+            thr = thr_rel if bn[i] >= dp[9] else thr_abs
+            if d / base[i] < fail_below:  # the refined estimate says failed
+                ctimer[i] += dt
+                if ctimer[i] >= confirm - 1e-12:
+                    kind[i] = 2
+                    health[i] = 0.0
+                    lo[i] = 0.0
+                    hi[i] = 0.0
+                    new[i] = 1
+                    ctimer[i] = 0.0
+                    count += 1
+                    continue
+            else:
+                ctimer[i] = 0.0
             health[i] = min(max(d / base[i], fail_below), 1.0)
             lo[i] = -dp[7] * health[i]
             hi[i] = dp[6] * health[i]
@@ -754,7 +774,7 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
                 wtimer[i] += dt
             else:
                 wtimer[i] = 0.0
-            if wtimer[i] >= dp[12] - 1e-12:
+            if wtimer[i] >= dp[10] - 1e-12:
                 kind[i] = 0
                 source[i] = 0
                 health[i] = 1.0
@@ -779,9 +799,11 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
         for i in range(nt):
             if kind[i] == 0:
                 base[i] = min(max(1.0 + theta[i], 0.3), 2.0)
-                if abs(e[i]) >= dp[14]:
+                if abs(e[i]) >= dp[12]:
                     bn[i] += 1.0
     for i in range(nt):
+        if kind[i] != 0:
+            continue
         if i == best and mst[1] <= 0.0:
             ctimer[i] += dt
         else:
@@ -790,9 +812,9 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
             ctimer[i] = 0.0
     if mst[1] > 0.0:
         mst[1] -= dt
-        return 0
+        return count
     if best < 0 or ctimer[best] < confirm - 1e-12:
-        return 0
+        return count
     i = best
     est = 1.0 - delta[i]
     if est < fail_below:
@@ -808,7 +830,7 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
     wtimer[i] = 0.0
     ctimer[i] = 0.0
     mst[1] = dp[5]
-    return 1
+    return count + 1
 
 
 @njit(cache=True)
@@ -930,9 +952,7 @@ class FaultDetector:
                 self.thrusters.max_forward_n,
                 self.thrusters.max_reverse_n,
                 params.motion_relative_threshold,
-                max(params.baseline_window_s / self.dt, 1.0),
                 params.baseline_learn_s / self.dt,
-                params.baseline_max_std,
                 params.withdraw_s,
                 params.glr_isolation,
                 params.min_command_n,
@@ -1173,7 +1193,7 @@ class FaultDetector:
     @property
     def motion_likelihood_ratio(self) -> NDArray[np.float64]:
         """Per thruster (6,): the generalised likelihood ratio statistic (chi^2 units) of its
-        single-fault hypothesis against no fault, the larger of the two memories."""
+        single-fault hypothesis against no fault, the best over the onset candidates."""
         return self._glr.copy()
 
     @property
