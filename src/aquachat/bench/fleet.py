@@ -14,6 +14,11 @@ Compilation is kept out of those figures: the process warms the kernels up first
 :func:`measure_compile_s` measures what a first run after install pays: the warm-up in a fresh
 interpreter with an empty ``NUMBA_CACHE_DIR`` minus the same in a fresh interpreter with that
 cache filled.
+
+The executor flies ideal conditions batched (:mod:`aquachat.mission.batch`: every vehicle's
+control, detection and plant step in compiled calls between Python events); ``batched=False``
+flies the per-vehicle path of the same arithmetic, the baseline of
+``benchmarks/bench_fleet.py``.
 """
 
 from __future__ import annotations
@@ -109,7 +114,8 @@ def measure_compile_s(timeout_s: float = 600.0) -> float:
 
 
 def fleet_record(n_rovs: int, *, config: MissionConfig | None = None, seed: int = 0,
-                 time_limit_s: float = 10.0, compile_s: float | None = None) -> dict[str, Any]:
+                 time_limit_s: float = 10.0, compile_s: float | None = None,
+                 batched: bool = True) -> dict[str, Any]:
     """Plan and fly the N-ROV farm once; the record of the module docstring.
 
     Parameters
@@ -125,6 +131,8 @@ def fleet_record(n_rovs: int, *, config: MissionConfig | None = None, seed: int 
         Planner time limit (s).
     compile_s : float, optional
         The compile time measured by :func:`measure_compile_s`, copied into the record.
+    batched : bool
+        Fly the batched fleet step (default) or, False, the per-vehicle path (the baseline).
 
     Returns
     -------
@@ -135,17 +143,22 @@ def fleet_record(n_rovs: int, *, config: MissionConfig | None = None, seed: int 
         whole ``run_mission`` call (a figure less moved by other load on a shared machine),
         ``startup_s`` this process's warm-up, 0 once warm).
     """
-    from aquachat.mission.executor import run_mission
+    from aquachat.mission import executor
 
     cfg = config or MissionConfig()
     startup_s = warm_up_kernels(cfg)
     world = fleet_scenario(n_rovs)
     intent = fleet_intent(world)
     planned = plan_exact(world, intent, time_limit_s=time_limit_s)
-    cpu0 = time.process_time()
-    result = run_mission(world, planned.plan, intent=intent, rng=np.random.default_rng(seed),
-                         config=cfg)
-    cpu_s = time.process_time() - cpu0
+    saved = executor._Executor.batched
+    executor._Executor.batched = batched
+    try:
+        cpu0 = time.process_time()
+        result = executor.run_mission(world, planned.plan, intent=intent,
+                                      rng=np.random.default_rng(seed), config=cfg)
+        cpu_s = time.process_time() - cpu0
+    finally:
+        executor._Executor.batched = saved
     sep = result.separation.to_dict() if result.separation is not None else {}
     busy = sum(1 for o in result.rovs.values() if o.cages_inspected)
     return {"rovs": n_rovs, "cages": len(world.cages),

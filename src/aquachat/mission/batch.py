@@ -615,8 +615,10 @@ class BatchedControl:
 
     @staticmethod
     def _batchable(task: TrackingTask) -> bool:
-        """The task's law is the batch's: no tilt limits, a 6 x 6 ``K``."""
-        return task._tilt_hard is None and task.K.shape == (6, N_THRUSTERS)
+        """The task's law is the batch's: no tilt limits, reference governor or levelled-frame
+        PID (realistic control), a 6 x 6 ``K``."""
+        return (task._tilt_hard is None and getattr(task, "_governor", None) is None
+                and not getattr(task, "_level", False) and task.K.shape == (6, N_THRUSTERS))
 
     def _read_allocator(self, i: int) -> bool:
         """Copy task ``i``'s allocator into row ``i``; False when it has no full table."""

@@ -9,6 +9,12 @@ two-ROV, two-cage mission with the caller's settings (same conditions, detector 
 monitor: the same kernel signatures) once per process and returns how long it took: the run's
 ``startup_s``. The warm-up has its own generator; it draws nothing from the caller's, so a
 seeded run is the same with or without it.
+
+In ideal conditions that mission runs the batched fleet kernels (:mod:`aquachat.mission.batch`:
+the per-step control and detection and the multi-step ``fleet_steps``); the detector's own
+``update``, which the batch hands a vehicle only when it declares something, is called once on
+a healthy vehicle's telemetry too (:func:`_warm_up_detector`), so a first fault in the timed
+loop does not compile it.
 """
 
 from __future__ import annotations
@@ -65,5 +71,20 @@ def warm_up_kernels(config: MissionConfig | None = None) -> float:
     plan = plan_exact(world, intent).plan
     short = replace(cfg, helix_pitch=5.0, helix_speed=0.5)
     run_mission(world, plan, intent=intent, rng=np.random.default_rng(0), config=short)
+    if cfg.detection == "detector":
+        _warm_up_detector(cfg)
     _WARMED.add(key)
     return time.perf_counter() - t0
+
+
+def _warm_up_detector(cfg: MissionConfig) -> None:
+    """One :meth:`FaultDetector.update` (and telemetry sample) of a hovering healthy vehicle:
+    the per-vehicle detector path the batch falls back to (compiled or loaded here)."""
+    from aquachat.mission.detection import DetectorParams, FaultDetector
+    from aquachat.mission.telemetry import TelemetryModel
+
+    params = cfg.detector_params if cfg.detector_params is not None else DetectorParams()
+    detector = FaultDetector(params, cfg.dt * cfg.telemetry_every)
+    thrust = np.zeros(6)
+    telemetry = TelemetryModel().measure(thrust, thrust, np.ones(6), np.random.default_rng(0))
+    detector.update(0.0, thrust, telemetry)
