@@ -120,6 +120,17 @@ def test_early_stop_gives_a_valid_lagrangian_bound(rounds: int) -> None:
     assert full.trip_lp - 1e-9 <= early.bound <= full.bound + 1e-6
 
 
+def test_a_stop_in_the_last_phase_keeps_the_phase_before() -> None:
+    """Each grid's phase ends with a valid LP bound; stopped during the last phase, the
+    bound is at least the one before."""
+    P = _problem(2, (2, 7, 2))
+    full = colgen_trip_bound(P)
+    assert full.converged and len(full.phases) == len(GRIDS)
+    assert list(full.phases) == sorted(full.phases) and full.bound == full.phases[-1]
+    early = colgen_trip_bound(P, max_rounds=full.rounds - 1)
+    assert full.phases[-2] - 1e-9 <= early.bound <= full.bound + 1e-6
+
+
 def test_out_of_time_at_once_gives_no_bound() -> None:
     assert colgen_trip_bound(_problem(0, (2, 7, 2)), check=lambda: True).bound == -math.inf
 

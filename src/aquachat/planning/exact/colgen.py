@@ -28,16 +28,18 @@ its points, minimised over the orders and patterns. A trip's cost is the largest
 LP's cost and the angle bounds of the grids it has been raised to (:data:`GRIDS`).
 
 *Column generation* (:func:`colgen_trip_bound`). All trips up to the charge are in the pool
-(``Q <= 3``: about 230,000 at 10 x 50 x 4); the restricted master LP (HiGHS) holds only the
-columns raised to the finest grid. Pricing is exact over the pool: reduced costs of every
-column at the master's duals; a column with a negative reduced cost is raised one grid (the
-coarse grid first, cheap) and, once at the finest, enters the master. When no column of the
-pool prices out, the master's optimum is the LP optimum of the pool at the current costs: a
-valid bound (all costs are lower bounds of their trips' lengths), and every column of its
-support is at the finest grid. An early stop (``check``) returns the best *Lagrangian* bound
-so far (the cage rows relaxed with the master's duals: ``sum y + sum_r min rc_r + D min
-rc_station``; valid for any duals), never the master's value. The duals are smoothed toward
-the best Lagrangian duals (Wentges) when the bound stalls.
+(``Q <= 3``: about 230,000 at 10 x 50 x 4, the trip LP's columns), solved once at their first
+costs (the trip LP's bound, the fallback). The restricted master LP (HiGHS) then holds the
+columns the LP needs; pricing is exact over the pool: the reduced costs of every column at
+the master's duals, and the (at most :data:`RAISE_PER_ROUND`) most negative are raised one
+grid at a time while they still price out, then enter the master. The grids are reached in
+*phases*: with the coarsest as the finest allowed until no column of the pool prices out,
+then the master's columns are raised to the next grid and so on. At the end of a phase the
+master's optimum is the LP optimum of the pool at the current costs, a valid bound (every cost
+is a lower bound of its trip's length), so an early stop keeps the last phase's bound; between
+phases the best *Lagrangian* bound (the cage rows relaxed with the master's duals:
+``sum y + sum_r min rc_r + D min rc_station``, valid for any duals) is kept too. The master's
+value itself is never returned before its phase converges.
 
 Standoff: the nominal 3.0 m circle (the planner's; the validator's +- 0.1 m band is not
 covered). Station capacity at the end, rule 6's forced stations and the battery beyond counts
@@ -61,7 +63,7 @@ from aquachat.planning.exact.trip_bound import TripPool, solve_pool_lp, trip_poo
 __all__ = ["GRIDS", "RAISE_PER_ROUND", "ColgenResult", "colgen_trip_bound", "trip_angle_bounds"]
 
 #: Cells per circle of the angle bounds, coarse to fine (a column is raised one at a time).
-GRIDS = (16, 128)
+GRIDS = (24, 64, 128)
 _TOL = 1e-7  # reduced cost (m) below which a column prices out
 #: Most columns raised (and entering the master) per pricing round.
 RAISE_PER_ROUND = 500
@@ -86,6 +88,11 @@ class ColgenResult:
         Columns raised to each grid of :data:`GRIDS`.
     master_columns : int
         Columns in the master at the end.
+    phases : tuple of float
+        The bound (m) when the pool converged with each grid of :data:`GRIDS` as the finest
+        (one entry per grid reached).
+    phase_seconds : tuple of float
+        Wall time (s) from the start when each of ``phases`` was reached.
     seconds : float
         Wall time (s).
     """
@@ -96,6 +103,8 @@ class ColgenResult:
     rounds: int
     raised: tuple[int, ...]
     master_columns: int
+    phases: tuple[float, ...]
+    phase_seconds: tuple[float, ...]
     seconds: float
 
 
@@ -353,7 +362,6 @@ class _State:
     level: np.ndarray  # grids each column was raised to (0: the trip LP's cost only)
     in_master: np.ndarray
     best: float = -math.inf
-    best_duals: np.ndarray | None = None
 
 
 def _duals(pool: TripPool, res: object) -> np.ndarray:
@@ -430,12 +438,9 @@ def colgen_trip_bound(P: Problem, check: Callable[[], bool] | None = None,
     t0 = time.perf_counter()
     over = check if check is not None else (lambda: False)
     pool = trip_pool(P, check)
-    if pool is None or over():
-        return ColgenResult(-math.inf, -math.inf, False, 0, (0,) * len(GRIDS), 0,
-                            time.perf_counter() - t0)
-    res = solve_pool_lp(pool)
-    if res.status != 0:
-        return ColgenResult(-math.inf, -math.inf, False, 0, (0,) * len(GRIDS), 0,
+    res = solve_pool_lp(pool) if pool is not None and not over() else None
+    if pool is None or res is None or res.status != 0:
+        return ColgenResult(-math.inf, -math.inf, False, 0, (0,) * len(GRIDS), 0, (), (),
                             time.perf_counter() - t0)
     base = float(res.fun) * (1 - _SAFETY) - _SAFETY
     m = len(pool.cost)
@@ -443,55 +448,79 @@ def colgen_trip_bound(P: Problem, check: Callable[[], bool] | None = None,
     tables = [_AngleBounds(P, G) for G in GRIDS]
     y = _duals(pool, res)
     start = np.flatnonzero((res.x > 1e-9) | (pool.cost - pool.A.T @ y < 1.0))
-    start = np.union1d(start, np.flatnonzero(pool.size == 0))
-    for _ in GRIDS:
-        _raise(P, pool, st, start, tables)
-    st.in_master[start] = True
-    converged, rounds = False, 0
+    st.in_master[np.union1d(start, np.flatnonzero(pool.size == 0))] = True
+    rounds, phases, phase_s = 0, [], []
+    for top in range(1, len(GRIDS) + 1):
+        if over() or not _raise_master(P, pool, st, top, tables, over):
+            break
+        done, rounds = _converge(P, pool, st, top, tables, over, rounds, max_rounds)
+        if not done:
+            break
+        phases.append(st.best)
+        phase_s.append(time.perf_counter() - t0)
+    raised = tuple(int(np.count_nonzero(st.level >= i + 1)) for i in range(len(GRIDS)))
+    return ColgenResult(st.best, base, len(phases) == len(GRIDS), rounds, raised,
+                        int(st.in_master.sum()), tuple(phases), tuple(phase_s),
+                        time.perf_counter() - t0)
+
+
+def _raise_master(P: Problem, pool: TripPool, st: _State, top: int,
+                  tables: list[_AngleBounds], over: Callable[[], bool]) -> bool:
+    """Raise every column of the master to grid ``top`` (False: out of time)."""
+    cols = np.flatnonzero(st.in_master & (pool.size > 0))
+    while True:
+        low = cols[st.level[cols] < top]
+        if low.size == 0:
+            return True
+        if over():
+            return False
+        _raise(P, pool, st, low, tables)
+
+
+def _converge(P: Problem, pool: TripPool, st: _State, top: int, tables: list[_AngleBounds],
+              over: Callable[[], bool], rounds: int, max_rounds: int) -> tuple[bool, int]:
+    """Master LPs and pricing with grid ``top`` as the finest until no column prices out
+    (True; the master's optimum then bounds, recorded in ``st.best``) or time or rounds
+    run out (False). Each master's Lagrangian bound is recorded. Returns (converged,
+    rounds so far)."""
     while rounds < max_rounds and not over():
         got = _master(pool, st)
         rounds += 1
         if got is None:
-            break
+            return False, rounds
         value, y = got
         lag = _lagrangian(pool, st.cost, y[:pool.n_cages])
-        if lag > st.best:
-            st.best, st.best_duals = lag, y
-        added = _price(P, pool, st, y, tables, over)
+        st.best = max(st.best, lag)
+        added = _price(P, pool, st, y, tables, over, top)
         if added is None:
-            break
+            return False, rounds
         if added == 0:
-            converged = True
             st.best = max(st.best, value * (1 - _SAFETY) - _SAFETY)
-            break
-    raised = tuple(int(np.count_nonzero(st.level >= i + 1)) for i in range(len(GRIDS)))
-    return ColgenResult(st.best, base, converged, rounds, raised, int(st.in_master.sum()),
-                        time.perf_counter() - t0)
+            return True, rounds
+    return False, rounds
 
 
 def _price(P: Problem, pool: TripPool, st: _State, y: np.ndarray,
-           tables: list[_AngleBounds], over: Callable[[], bool]) -> int | None:
+           tables: list[_AngleBounds], over: Callable[[], bool], top: int) -> int | None:
     """Price the whole pool at duals ``y``: raise the (at most :data:`RAISE_PER_ROUND`)
-    columns with the most negative reduced costs one grid at a time while they still price
-    out, then add to the master those at the finest grid that do. Returns how many entered
-    (0: no column of the pool prices out), None when out of time."""
-    top = len(GRIDS)
-    rc = st.cost - pool.A.T @ y
-    neg = np.flatnonzero((rc < -_TOL) & ~st.in_master)
-    if neg.size == 0:
-        return 0
-    chosen = neg[np.argsort(rc[neg])][:RAISE_PER_ROUND]
+    columns with the most negative reduced costs one grid at a time up to grid ``top``
+    while they still price out, then add to the master those that still do. Returns how
+    many entered (0: no column of the pool prices out), None when out of time."""
     while True:
-        low = chosen[st.level[chosen] < top]
-        if low.size == 0:
-            break
-        if over():
-            return None
-        _raise(P, pool, st, low, tables)
-        rc_low = st.cost[low] - pool.A[:, low].T @ y
-        chosen = np.concatenate([chosen[st.level[chosen] >= top], low[rc_low < -_TOL]])
-    enter = chosen[st.cost[chosen] - pool.A[:, chosen].T @ y < -_TOL]
-    if enter.size == 0:  # all chosen were raised out of pricing: look again at the pool
-        return _price(P, pool, st, y, tables, over)
-    st.in_master[enter] = True
-    return int(enter.size)
+        rc = st.cost - pool.A.T @ y
+        neg = np.flatnonzero((rc < -_TOL) & ~st.in_master)
+        if neg.size == 0:
+            return 0
+        chosen = neg[np.argsort(rc[neg])][:RAISE_PER_ROUND]
+        while True:
+            low = chosen[st.level[chosen] < top]
+            if low.size == 0:
+                break
+            if over():
+                return None
+            _raise(P, pool, st, low, tables)
+            rc_low = st.cost[low] - pool.A[:, low].T @ y
+            chosen = np.concatenate([chosen[st.level[chosen] >= top], low[rc_low < -_TOL]])
+        if chosen.size:  # else all chosen were raised out of pricing: look at the pool again
+            st.in_master[chosen] = True
+            return int(chosen.size)

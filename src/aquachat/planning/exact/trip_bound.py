@@ -315,10 +315,12 @@ def solve_pool_lp(pool: TripPool, cost: np.ndarray | None = None,
     A = pool.A
     if columns is not None:
         c, A = c[columns], A[:, columns]
+    opts = {"presolve": False}  # a third faster here: nothing for presolve to remove
     if pool.exact_count:  # plans with exactly the least dockings
-        return linprog(c, A_eq=A, b_eq=pool.b, bounds=(0, None), method="highs-ds")
+        return linprog(c, A_eq=A, b_eq=pool.b, bounds=(0, None), method="highs-ds",
+                       options=opts)
     return linprog(c, A_eq=A[:-1], b_eq=pool.b[:-1], A_ub=-A[-1:], b_ub=-pool.b[-1:],
-                   bounds=(0, None), method="highs-ds")
+                   bounds=(0, None), method="highs-ds", options=opts)
 
 
 def trip_bound(P: Problem, check: Callable[[], bool] | None = None) -> float:
