@@ -206,7 +206,7 @@ def to_markdown(summaries: Sequence[CaseSummary]) -> str:
             if faults:
                 head += ["detection delay s", "coverage lost"]
             if scale:
-                head += ["gap to bound %", "proven optimal"]
+                head += ["gap to bound %", "proven optimal (nominal standoff)"]
             head.append("paper")
             lines += [_md_row(head), _md_row(["---"] * len(head))]
             for s in rows:

@@ -23,9 +23,12 @@ What a row measures
 ``gap_distance_pct``, ``gap_makespan_pct``
     The plan's total travel distance and its makespan (longest per-ROV travel, m: the plan-level
     time proxy) against the exact planner's plan for the same intent, in percent.
-``bound_gap_pct``, ``optimal``
-    When the exact planner made the plan: its distance above the planner's proven lower bound,
-    percent, and whether it is proven optimal.
+``bound_gap_pct``, ``optimal``, ``objective``, ``optimal_at``
+    When the exact planner made the plan: its value above the planner's proven lower bound of
+    its ``objective``, percent (the distance for the exact approach, asked for explicitly: the
+    paper's measure; the makespan, the planner's default, behind ``llm+exact`` and ``auto``),
+    whether it is proven optimal, and where that holds (``{"standoff_m": 3.0}``, the nominal
+    standoff: the validator's tolerance band is not covered).
 ``invalid_through``
     An accepted plan the validator rejects when re-run on it here (must never happen).
 """
@@ -279,8 +282,10 @@ def _plan_case(job: Job, case: ExperimentCase, world: Scenario) -> dict[str, Any
                    _plan=result.plan if accepted else None, _intent=result.intent)
         out["refused"] = not accepted
         if result.exact is not None:  # the exact planner planned: its own proven bound
-            out.update(bound_gap_pct=100.0 * result.exact.gap, optimal=result.exact.optimal,
-                       planner_method=result.exact.method)
+            ex = result.exact
+            out.update(bound_gap_pct=100.0 * ex.objective_gap, optimal=ex.optimal,
+                       objective=ex.objective, optimal_at=ex.optimal_at,
+                       planner_method=ex.method)
         if accepted and result.plan is not None:
             out["invalid_through"] = not validate_plan(result.plan, world, result.intent).valid
     out["plan_time_s"] = time.perf_counter() - t0
