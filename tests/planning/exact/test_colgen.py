@@ -13,8 +13,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from aquachat.planning.exact import plan_exact
+from aquachat.planning.exact.bounds import makespan_average_bound
 from aquachat.planning.exact.colgen import GRIDS, colgen_trip_bound, trip_angle_bounds
 from aquachat.planning.exact.instances import random_instance
+from aquachat.planning.exact.objective import objective_model
 from aquachat.planning.exact.problem import Problem
 from aquachat.planning.exact.routes import CageVisit, FixedPoint, refine_route, route_length
 from aquachat.planning.exact.trip_bound import trip_bound, trip_pool
@@ -143,3 +145,17 @@ def test_colgen_raises_the_large_bound() -> None:
     assert got.bound > got.trip_lp + 50.0
     res = plan_exact(P.scenario, P.intent, time_limit_s=30.0, objective="distance")
     assert got.bound - 1e-6 <= res.lower_bound_m < res.total_distance_m
+
+
+@pytest.mark.parametrize("seed,size", [(s, (3, 6, 2)) for s in range(3)]
+                         + [(s, (2, 7, 2)) for s in range(2)])
+def test_makespan_average_bound_below_the_proven_makespan(seed: int,
+                                                          size: tuple[int, int, int]) -> None:
+    """With the column generation bound as the travel bound, the fleet's time shared
+    evenly stays below the proven least makespan."""
+    P = _problem(seed, size)
+    res = plan_exact(P.scenario, P.intent, time_limit_s=60.0, objective="makespan")
+    assert res.optimal
+    model = objective_model(P, "makespan")
+    lb = makespan_average_bound(P, model, colgen_trip_bound(P).bound)
+    assert 0.0 < lb <= res.objective_value + 1e-6

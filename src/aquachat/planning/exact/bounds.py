@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
@@ -31,7 +32,16 @@ from scipy.optimize import linear_sum_assignment
 from aquachat.planning.exact.problem import Problem, RovSpec
 from aquachat.planning.exact.routes import INF_ROUTE, empty_route
 
-__all__ = ["assignment_bound", "capacity_bound", "least_dockings", "radial_bound"]
+if TYPE_CHECKING:
+    from aquachat.planning.exact.objective import ObjectiveModel
+
+__all__ = [
+    "assignment_bound",
+    "capacity_bound",
+    "least_dockings",
+    "makespan_average_bound",
+    "radial_bound",
+]
 
 
 def least_dockings(P: Problem) -> int:
@@ -115,6 +125,24 @@ def assignment_bound(P: Problem, deadline: float | None = None,
     if deadline is not None:
         val = max(val, capacity_bound(P, deadline, now=now))
     return val
+
+
+def makespan_average_bound(P: Problem, model: ObjectiveModel, distance_lb: float) -> float:
+    """A lower bound (s) of the makespan of any plan with the fleet's least dockings whose
+    total travel is at least ``distance_lb`` (m): the largest route time is at least the
+    average over the ROVs of their times, and the sum of the times
+    (:meth:`~aquachat.planning.exact.objective.ObjectiveModel.route_value`: ``L / v + legs v /
+    a + helices + dockings * recharge``) is at least ``distance_lb / v`` at the cruise speed
+    (no ROV is faster) plus ``(n + D) v / a`` (every cage and every docking is reached by a
+    leg), every helix and ``D`` recharges, ``D`` the least dockings."""
+    if not math.isfinite(distance_lb) or not P.rovs:
+        return 0.0
+    t = model.timing
+    v = t.cruise_speed
+    D = least_dockings(P)
+    total = (max(distance_lb, 0.0) / v + (P.n_cages + D) * v / t.accel
+             + math.fsum(model.helix_s) + D * t.recharge_time_s)
+    return total / len(P.rovs)
 
 
 def radial_bound(P: Problem) -> float:

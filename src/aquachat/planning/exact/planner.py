@@ -34,7 +34,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 
 from aquachat.planning.exact.balance import balance_makespan
-from aquachat.planning.exact.bounds import assignment_bound
+from aquachat.planning.exact.bounds import assignment_bound, makespan_average_bound
 from aquachat.planning.exact.colgen import colgen_trip_bound
 from aquachat.planning.exact.heuristic import Heuristic
 from aquachat.planning.exact.objective import (
@@ -449,6 +449,9 @@ def _solve(P: Problem, clock: Clock,
         P, None if math.isfinite(trip_lower) else clock.deadline, now=clock.now))
     if obj is not None:
         budget.objective_lower = obj.fleet_bound(P, lower)
+        if obj.name == "makespan":  # the fleet's time shared evenly: travel, legs, helices
+            budget.objective_lower = max(budget.objective_lower,
+                                         makespan_average_bound(P, obj, lower))
     budget.timed("lower bound", t0)
     return routes, lower, "heuristic", nodes
 
