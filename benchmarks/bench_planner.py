@@ -6,7 +6,8 @@ Prints one row per CASES.md case (prompt cases 1-5, scenario cases S1-S4, the fi
 with the median wall time over ``--repeat`` runs and its ratio to the 50 ms target, the total
 travel distance, the proven lower bound, the gap and whether the plan is proven optimal and
 valid (:func:`aquachat.planning.validator.validate_plan`); then the seeded random
-10 ROVs x 50 cages x 4 stations instance against its 10 s target, with lower bound and gap;
+10 ROVs x 50 cages x 4 stations instance against its 10 s target, with lower bound and gap
+(and the column generation bound alone: each grid's bound and when it was reached);
 then, on small random worlds where both run, the heuristic mode (forced) against the exact
 optimum, to show how much of the large instance's gap is the bound rather than the plan.
 """
@@ -21,7 +22,9 @@ import numpy as np
 
 from aquachat.planning.exact import ExactResult, plan_exact
 from aquachat.planning.exact import planner as exact_planner
+from aquachat.planning.exact.colgen import GRIDS, colgen_trip_bound
 from aquachat.planning.exact.instances import random_instance
+from aquachat.planning.exact.problem import Problem
 from aquachat.planning.intent import Assignment, MissionIntent
 from aquachat.planning.validator import validate_plan
 from aquachat.world.models import Scenario
@@ -96,6 +99,12 @@ def main(argv: list[str] | None = None) -> int:
     t, res = _timed(sc, intent, 1, args.time_limit)
     valid = validate_plan(res.plan, sc, intent).valid
     print(_row("10x50x4", t, LARGE_TARGET_S, res, valid))
+    cg = colgen_trip_bound(Problem(sc, intent))
+    phases = ", ".join(f"{b:.1f} m at {s:.2f} s" for b, s in
+                       zip(cg.phases, cg.phase_seconds, strict=True))
+    print(f"10x50x4 bound alone: trip LP {cg.trip_lp:.1f} m; column generation per grid "
+          f"{GRIDS}: {phases}; {cg.rounds} master LPs, {cg.raised} columns raised, "
+          f"{'converged' if cg.converged else 'stopped'} in {cg.seconds:.2f} s")
     print(f"worst CASES.md ratio to the {1e3 * CASE_TARGET_S:.0f} ms target: {worst:.2f}; "
           f"10x50x4 ratio to the {LARGE_TARGET_S:.0f} s target: {t / LARGE_TARGET_S:.2f}")
     print()
