@@ -30,8 +30,9 @@ def w0():
 
 @cache
 def valid_w0_plan() -> str:
-    """A valid plan document for W0, inspect all (the exact planner's), as JSON text."""
-    return json.dumps(plan_exact(w0()).plan.to_paper_json())
+    """A valid plan document for W0, inspect all (the exact planner's least-distance plan: ROV1
+    ends at docking_station_1, ROV2 at docking_station_2), as JSON text."""
+    return json.dumps(plan_exact(w0(), objective="distance").plan.to_paper_json())
 
 
 @dataclass
