@@ -188,3 +188,56 @@ def test_no_telemetry_update_needs_motion_and_refuses_bad_shapes() -> None:
         DetectorParams(lag_tolerance=1.0)
     with pytest.raises(ValueError, match="esc"):
         run_detection_case(None, np.random.default_rng(0), duration_s=1.0, esc="rpm")
+
+
+def test_motion_glr_names_the_failed_thruster_for_each_thruster() -> None:
+    """Motion alone (no ESC telemetry), +-30 % lag and thrust coefficient: whichever thruster
+    fails, the likelihood-ratio test declares that one (the residual's direction, the column
+    of K, names it, including the pairs whose moments are alike) and no other."""
+    for thruster in range(1, 7):
+        out = _faulty_run(FaultCase(thruster, 22.0, 0.0), "none", seed=20 + thruster)
+        d = out.true_detection
+        assert d is not None and d.thruster == thruster, out.detections
+        assert out.kind_correct  # failed (a first "degraded" below 0.2 is re-declared failed)
+        assert out.delay_s is not None and out.delay_s < 3.0
+        assert out.false_alarms == ()
+
+
+def test_degraded_prop_batch_found_within_3_s_from_motion_alone() -> None:
+    """Ten seeded runs of the robust benchmark's degraded 0.6 prop without telemetry: every
+    fault found, 9 of 10 within 3 s (the tenth, a lightly loaded thruster, in 4.5 s), median
+    under 1.5 s, no healthy thruster declared (docs/BENCHMARKS.md: 100 runs)."""
+    from aquachat.bench.detection import evaluate_robust
+
+    st = evaluate_robust(0.6, 10, np.random.default_rng(0), esc="none")
+    assert st.missed() == 0
+    d = st.delays()
+    assert np.sum(d < 3.0) >= 9 and np.median(d) < 1.5 and d.max() < 5.0, d
+    assert st.n_false_alarms == 0
+
+
+def test_whole_plant_error_within_the_band_gives_no_false_alarm() -> None:
+    """+-30 % on every vehicle parameter as well as the thrusters, motion alone, the detector
+    told ``plant_error_band = 0.3``: 60 s of the helix in a current, nothing declared; a failed
+    thruster is still found."""
+    from aquachat.mission.detection import DetectorParams as Params
+    from aquachat.vehicle.params import BlueROV2Params
+
+    params = Params(plant_error_band=0.3)
+    for seed in (1, 2):
+        rng = np.random.default_rng(seed)
+        plant = BlueROV2Params().perturbed(rng, 0.3)
+        out = run_detection_case(
+            None, rng, duration_s=60.0, current=CURRENT, trajectory=_random_helix(rng),
+            plant=plant, plant_thrusters=ThrusterParams().perturbed(rng, 0.3), esc="none",
+            params=params,
+        )
+        assert out.detections == (), out.detections
+    rng = np.random.default_rng(3)
+    out = run_detection_case(
+        FaultCase(2, 22.0, 0.0), rng, duration_s=30.0, current=CURRENT,
+        trajectory=_random_helix(rng), plant=BlueROV2Params().perturbed(rng, 0.3),
+        plant_thrusters=ThrusterParams().perturbed(rng, 0.3), esc="none", params=params,
+    )
+    d = out.true_detection
+    assert d is not None and d.thruster == 2 and d.kind == "failed" and out.false_alarms == ()

@@ -109,7 +109,7 @@ from aquachat.mission.telemetry import (
     rpm_from_thrust,
     thrust_from_rpm,
 )
-from aquachat.vehicle.kernels import dyn_row as _dyn_row
+from aquachat.vehicle.kernels import dyn_row_water as _dyn_row_water
 from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.thruster_config import BLUEROV2_K, N_THRUSTERS
 from aquachat.vehicle.thrusters import (
@@ -219,9 +219,10 @@ class DetectorParams:
         Relative error of the vehicle model the motion residual tolerates (0.3: +-30 % on
         mass, added mass, damping and restoring terms): each degree of freedom's residual is
         weighted with ``band x`` the model's inertial and hydrodynamic acceleration as extra
-        noise, so a plant that differs from the model within the band is not a thrust deficit.
-        0 (default) trusts the vehicle model (the thrusters' lag and coefficient are still
-        unknown: lag band, learnt baselines).
+        noise, so a plant that differs from the model within the band is not a thrust deficit;
+        and the relative allowance is at least ``band + 0.1`` (in steady motion a thrust
+        deficit within the band looks like a drag error). 0 (default) trusts the vehicle model
+        (the thrusters' lag and coefficient are still unknown: lag band, learnt baselines).
     withdraw_s : float
         A hypothesis (a deficit not yet confirmed) is withdrawn as soon as the deficit is gone;
         a declared *degraded* thruster whose deficit stays gone (effectiveness above
@@ -509,6 +510,12 @@ def _detector_kernel(
 
 
 _N_MOTION = N_THRUSTERS + 3  # effectiveness deficits (6) + body force bias X, Y, Z
+def _band_allowance(band: float) -> float:
+    """The least relative deficit the motion path declares under a plant-error band: the band
+    plus 0.1 (0 without a band)."""
+    return band + 0.1 if band > 0.0 else 0.0
+
+
 _BASELINE_DELAY_S = 2.0  # a declaration rolls the healthy baselines back this far, s
 _DECLARED_DRIFT = 0.05  # random walk of a declared degraded thruster's deficit, 1/sqrt(s)
 _DECLARED_PRIOR_STD = 0.3  # its prior std right after the declaration
@@ -516,7 +523,7 @@ _DECLARED_PRIOR_STD = 0.3  # its prior std right after the declaration
 
 @njit(cache=True)
 def _motion_kernel(eta, nu, acc, e, e_prev, f_prev, ws, theta, pmat, minv_k, pv, q, r, pcap,
-                   mst):
+                   mst, vc):
     # pragma: no cover - compiled
     """Kalman update of theta = [d_i - 1 (6), b_N, b_E, b_Z] from one measured acceleration
     (the slow estimator the baselines are learnt from). Writes the model's acceleration without
@@ -526,7 +533,9 @@ def _motion_kernel(eta, nu, acc, e, e_prev, f_prev, ws, theta, pmat, minv_k, pv,
     unknown force, north and east in the NED frame, heave in the body frame) with
     ``f = nu_dot(eta, nu, K e)`` from the one dynamics function, ``e_bar`` the mean expected
     thrust over the step, ``v`` white noise of variance ``r``; random-walk parameters
-    (variance ``q`` per step, not grown past ``pcap``). mst = [has_prev, holdoff_left_s].
+    (variance ``q`` per step, not grown past ``pcap``); ``vc`` the estimated water velocity
+    (NED, m/s; zeros: still water) in the relative-velocity terms. mst = [has_prev,
+    holdoff_left_s].
     """
     n = theta.shape[0]
     tau = ws[0, :6]
@@ -541,7 +550,7 @@ def _motion_kernel(eta, nu, acc, e, e_prev, f_prev, ws, theta, pmat, minv_k, pv,
         free_prev[j] = free_now[j]
     for j in range(6):
         tau[j] = 0.0
-    _dyn_row(eta, nu, tau, pv, eta_dot, free_now)
+    _dyn_row_water(eta, nu, tau, pv, vc, eta_dot, free_now)
     for j in range(6):
         acc_j = 0.0
         for i in range(6):
@@ -931,6 +940,7 @@ class FaultDetector:
         self._wd = np.zeros(self.n_thrusters, dtype=np.int64)
         self._wd_m = np.zeros(self.n_thrusters, dtype=np.int64)
         self._level = np.zeros(6)
+        self._vc = np.zeros(3)
         self._ws = np.zeros((8, _N_MOTION))
         self._onset_every = max(round(params.glr_onset_step_s / self.dt), 1)
         self._n_onsets = max(math.ceil(params.glr_window_s / params.glr_onset_step_s), 1)
@@ -951,7 +961,7 @@ class FaultDetector:
                 params.motion_holdoff_s,
                 self.thrusters.max_forward_n,
                 self.thrusters.max_reverse_n,
-                params.motion_relative_threshold,
+                max(params.motion_relative_threshold, _band_allowance(params.plant_error_band)),
                 params.baseline_learn_s / self.dt,
                 params.withdraw_s,
                 params.glr_isolation,
@@ -1013,6 +1023,7 @@ class FaultDetector:
         nu: NDArray[np.float64] | None = None,
         nu_dot_meas: NDArray[np.float64] | None = None,
         eta: NDArray[np.float64] | None = None,
+        water: NDArray[np.float64] | None = None,
     ) -> list[Detection]:
         """Process one step; returns the detections declared in it (usually none).
 
@@ -1031,7 +1042,12 @@ class FaultDetector:
             Measured mean body acceleration over the step (e.g. the finite difference of the
             measured velocity), m/s^2 and rad/s^2. With ``nu`` it drives the motion estimator.
         eta : ndarray (6,), optional
-            NED pose at ``t`` (only roll and pitch matter: restoring forces); default level.
+            NED pose at ``t`` (roll and pitch: restoring forces; yaw: the water's and the
+            unknown force's body components); default level.
+        water : ndarray (3,), optional
+            Estimated water velocity at the vehicle, NED, m/s (the navigation filter's): the
+            motion model's damping and Coriolis terms use the relative velocity; default still
+            water.
         """
         cmd = np.ascontiguousarray(thrust_cmd, dtype=np.float64)
         has_tel = telemetry is not None
@@ -1065,14 +1081,16 @@ class FaultDetector:
             nu_a = np.ascontiguousarray(nu, dtype=np.float64)
             acc = np.ascontiguousarray(nu_dot_meas, dtype=np.float64)
             eta_a = self._level if eta is None else np.ascontiguousarray(eta, dtype=np.float64)
-            if nu_a.shape != (6,) or acc.shape != (6,) or eta_a.shape != (6,):
+            if (nu_a.shape != (6,) or acc.shape != (6,) or eta_a.shape != (6,)
+                    or (water is not None and np.shape(water) != (3,))):
                 raise ValueError(
-                    f"nu, nu_dot_meas and eta must have shape (6,), got {nu_a.shape}, "
-                    f"{acc.shape} and {eta_a.shape}"
+                    f"nu, nu_dot_meas and eta must have shape (6,) and water (3,), got "
+                    f"{nu_a.shape}, {acc.shape}, {eta_a.shape} and {np.shape(water)}"
                 )
             _motion_kernel(
                 eta_a, nu_a, acc, self._e, self._e_prev, self._f_prev, self._ws, self._theta,
                 self._pmat, self._minv_k, self._pv, self._q, self._r, self._pcap, self._mst,
+                self._vc if water is None else np.ascontiguousarray(water, dtype=np.float64),
             )
             _glr_update(
                 eta_a, acc, self._e, self._e_prev, self._e_f, self._e_s, self._ws, self._hv,

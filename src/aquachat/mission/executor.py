@@ -401,7 +401,7 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
         _, acc = self.imu.measure(self.true_nu_prev[i], self.phys.nu[i], self.cfg.dt,
                                   self.imu_rng)
         return detector.update(t, cmd, tm, nu=self.nav_nu[i], nu_dot_meas=acc,
-                               eta=self.nav_eta[i])
+                               eta=self.nav_eta[i], water=self.tasks[i].water_estimate)
 
     def _start_lane(self, i: int, t: float) -> None:
         """(Re)start ROV ``i``'s navigation at ``t`` (s) from its true pose (the launch point,
@@ -444,6 +444,7 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
         self._det_batch = (BatchedDetection(self.detectors, self.telemetry)
                            if batched and self.detect else None)
         self._det_lanes: list[Any] | None = None
+        self._fused_args: tuple[Any, ...] | None = None
         self._build_lanes()
         self.init_slots()
 
@@ -833,28 +834,34 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
         if not batch.fusable:
             return nothing
         phys = self.phys
-        control = batch.arrays(phys.eta, phys.nu, self.cmd, self.dem, self.ach, self.cmd_scale,
-                               self.degraded_est)
         det = self._det_batch
-        detect = det is not None and det.lanes.shape[0] > 0
         assert det is not None  # _fused_ready: the detection is batched
-        detection = det.arrays(phys.thrust, self.prev_cmd, self.true_health)
+        args = self._fused_args
+        if (args is None or args[0] is not batch.progs or args[1] is not det.lanes
+                or args[6] is not phys.eta or args[7] is not phys.thrust):
+            # the kernel's array arguments (rebuilt when the batch replaced one of its arrays)
+            sep = self.separation
+            plant = (phys.disturbance_buffer, phys.water_buffer, phys._kplant, phys._tconst,
+                     phys._pv, phys.dt, phys.substeps, phys.max_speed, phys.max_rate,
+                     phys._status, phys._lo, phys._hi)
+            args = self._fused_args = (
+                batch.progs, det.lanes,
+                batch.arrays(phys.eta, phys.nu, self.cmd, self.dem, self.ach, self.cmd_scale,
+                             False),
+                det.arrays(phys.thrust, self.prev_cmd, self.true_health),
+                (sep.pairs, sep.limit, sep.state), plant, phys.eta, phys.thrust)
         base = first
         noise = det.noise(self.tel_rng, stop - base)
-        sep = self.separation
-        plant = (phys.disturbance_buffer, phys.water_buffer, phys._kplant, phys._tconst,
-                 phys._pv, phys.dt, phys.substeps, phys.max_speed, phys.max_rate, phys._status,
-                 phys._lo, phys._hi)
         k_out, stage, phys.time, bad = fleet_steps(
-            k, stop, resume, rec_every, dt, phys.time, control, detection, detect, noise,
-            (sep.pairs, sep.limit, sep.state), plant, self.efficiency, self.degraded_true,
-            self._parked_rows, self.park_eta, self.power_acc, self._backup)
+            k, stop, resume, rec_every, dt, phys.time, args[2], args[3],
+            det.lanes.shape[0] > 0, noise, args[4], args[5], self.efficiency,
+            self.degraded_true, self._parked_rows, self.park_eta, self.power_acc, self._backup)
         ran_at_out = stage != STAGE_START and k_out >= base  # detection, separation of k_out
         det.consume(max(k_out - base, 0) + int(ran_at_out))
         self.since_power += k_out - k
         last = k_out if ran_at_out and stage != STAGE_DETECTED else k_out - 1
         if last >= base:
-            sep.last_t = last * dt
+            self.separation.last_t = last * dt
         if stage == STAGE_CONTROL:  # the allocator's own error, as the per-vehicle path
             batch.raise_failed(bad, self.dem)
         return k_out, stage
