@@ -43,9 +43,9 @@ _LNS_ROUNDS = 8
 _SEARCH_SHARE = 0.7  # share of the time limit the local search may use
 _POLISH_SHARE = 0.8  # ... and the exact re-solution of its short routes
 _POLISH_MAX = 6  # most cages of a route the polish re-solves exactly
-_SMALL_CAGES = 20  # up to this many cages the annealing inserts by the quick refined length
-_LNS_STEPS_PER_CAGE = 200  # most annealing steps: this many per cage, plus 500
-_LNS_STALL_PER_CAGE = 40  # ... stopped after this many per cage (plus 200) without a new best
+_SMALL_CAGES = 20  # up to this many cages: exact quick lengths, every insertion position valued
+_LNS_STEPS_PER_CAGE = 600  # most annealing steps: this many per cage, plus 500
+_LNS_STALL_PER_CAGE = 120  # ... stopped after this many per cage (plus 200) without a new best
 
 _Seqs = list[list[int]]  # per ROV: its cages in visiting order
 
@@ -392,7 +392,7 @@ class Heuristic:
         return self.retarget_finals(routes)
 
     def polish(self, routes: list[SolvedRoute], stop_at: float) -> list[SolvedRoute]:
-        """Re-solve each route of at most :data:`_POLISH_MAX` cages exactly for its cage set
+        """Re-solve each route of 1 to :data:`_POLISH_MAX` cages exactly for its cage set
         and final station (order, dockings, directions, angles; count mode only)."""
         P = self.P
         if not P.count_mode:
@@ -400,7 +400,7 @@ class Heuristic:
         out = []
         for ri, rt in enumerate(routes):
             cages = [st.cage for st in rt.stops if st.cage is not None]
-            if rt.final is None or not 2 <= len(cages) <= _POLISH_MAX:
+            if rt.final is None or not 1 <= len(cages) <= _POLISH_MAX:
                 out.append(rt)
                 continue
             if self.clock.now() > stop_at:
@@ -463,14 +463,17 @@ class Heuristic:
         random steps come from ``numpy.random.default_rng(self.seed)``."""
         P = self.P
         small = P.n_cages <= _SMALL_CAGES
-        score = FleetScore(P, self.cost, sweeps=2 if small else 0)
+        score = FleetScore(P, self.cost, sweeps=2 if small else 0, flips=small)
         settings = LnsSettings(iterations=_LNS_STEPS_PER_CAGE * max(1, P.n_cages) + 500,
-                               stall=_LNS_STALL_PER_CAGE * max(1, P.n_cages) + 200)
+                               stall=_LNS_STALL_PER_CAGE * max(1, P.n_cages) + 200,
+                               candidates=1000 if small else 8)
+        t_begin = self.clock.now()
+        span = max(stop_at - t_begin, 1e-9)
         best, steps, stopped = lns_search(
             P, seqs, score, np.random.default_rng(self.seed),
             lambda: self.clock.now() > stop_at, settings,
-            insert_cost=score.route if small else self.cost,
-            bound=None if small else BoundInsertion(P))
+            insert_cost=self.cost, bound=BoundInsertion(P),
+            elapsed=lambda: (self.clock.now() - t_begin) / span)
         self.moves += score.evaluations + steps
         if stopped:
             self._stopped("large-neighbourhood search")

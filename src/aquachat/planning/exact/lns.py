@@ -41,7 +41,12 @@ from aquachat.planning.exact.patterns import (
     order_ok,
 )
 from aquachat.planning.exact.problem import Problem
-from aquachat.planning.exact.routes import empty_route, quick_route_length, route_nodes
+from aquachat.planning.exact.routes import (
+    RouteStop,
+    empty_route,
+    quick_route_length,
+    route_nodes,
+)
 
 __all__ = ["DOCK_PENALTY_M", "BoundInsertion", "FleetScore", "LnsSettings", "lns_search"]
 
@@ -74,16 +79,20 @@ class LnsSettings:
     candidates : int
         With lower-bound reinsertion, the positions valued by the docking programme: the
         best by added centre-to-centre travel.
+    exchange : float
+        Probability that a step exchanges the tails of two routes (2-opt*) instead of a
+        ruin and recreate.
     """
 
     iterations: int = 2000
     stall: int = 400
     max_ruin: int = 8
-    t_start: float = 0.05
-    t_end: float = 0.002
+    t_start: float = 0.3
+    t_end: float = 0.01
     blink: float = 0.02
     positions: int = 12
     candidates: int = 8
+    exchange: float = 0.1
 
 
 class FleetScore:
@@ -97,13 +106,18 @@ class FleetScore:
         as :meth:`aquachat.planning.exact.heuristic.Heuristic.cost`.
     sweeps : int
         Local angle sweeps of the quick length (0: starting angles only).
+    flips : bool
+        Also value the programme's pattern with the helix directions of one charge (or of
+        every charge) reversed (rule 4's alternation kept), and keep the shortest: the
+        lower-bound legs often tie the two directions that the refined length tells apart.
     """
 
     def __init__(self, P: Problem, bound_cost: Callable[[int, Sequence[int]], float],
-                 sweeps: int = 0):
+                 sweeps: int = 0, flips: bool = False):
         self.P = P
         self.bound_cost = bound_cost
         self.sweeps = int(sweeps)
+        self.flips = bool(flips)
         self.cache: dict[tuple[int, tuple[int, ...]], tuple[float, ...]] = {}
         self.slots = [f for f in range(P.n_stations) for _ in range(P.rovs_per_station)]
         self.evaluations = 0
@@ -127,8 +141,12 @@ class FleetScore:
                 if not math.isfinite(bounds[f]):
                     out.append(_INFEASIBLE_M)
                     continue
-                self.evaluations += 1
-                out.append(quick_route_length(route_nodes(P, rv, pats[f], f), self.sweeps))
+                best = math.inf
+                for stops in (_flipped(pats[f]) if self.flips else [pats[f]]):
+                    self.evaluations += 1
+                    best = min(best, quick_route_length(route_nodes(P, rv, stops, f),
+                                                        self.sweeps))
+                out.append(best)
         got = tuple(out)
         self.cache[key] = got
         return got
@@ -194,6 +212,25 @@ class BoundInsertion:
             best = min(finals)
             out.append(penalty + (best if math.isfinite(best) else _INFEASIBLE_M))
         return out
+
+
+def _flipped(stops: Sequence[RouteStop]) -> list[list[RouteStop]]:
+    """``stops`` and its variants with the directions of one charge segment, or of all,
+    reversed (at most 3 segments flipped one by one)."""
+    segment, seg = [], 0
+    for st in stops:
+        if st.cage is None:
+            seg += 1
+        segment.append(seg)
+    n_seg = seg + 1
+    variants: list[set[int]] = [set(), set(range(n_seg))]
+    if 1 < n_seg <= 3:
+        variants += [{k} for k in range(n_seg)]
+    out = []
+    for flip in variants:
+        out.append([RouteStop(st.cage, 1 - st.direction) if st.cage is not None
+                    and segment[t] in flip else st for t, st in enumerate(stops)])
+    return out
 
 
 def _insertion_positions(seq: list[int], near: set[int], limit: int) -> list[int]:
@@ -269,6 +306,23 @@ class _Lns:
             removed += sq[lo:lo + length]
         return removed
 
+    def exchange(self, seqs: _Seqs) -> _Seqs | None:
+        """Two routes exchange their tails after random cut points (2-opt*; whole routes
+        when both cuts are at the start); None when a cage may not change hands."""
+        ri, rj = (int(x) for x in self.rng.choice(len(seqs), size=2, replace=False))
+        a, b = seqs[ri], seqs[rj]
+        p = int(self.rng.integers(len(a) + 1))
+        q = int(self.rng.integers(len(b) + 1))
+        new_a, new_b = a[:p] + b[q:], b[:q] + a[p:]
+        for r, new in ((ri, new_a), (rj, new_b)):
+            if any(r not in self.hosts[c] for c in new):
+                return None
+            if not order_ok(new, self.P.rovs[r].ordered):
+                return None
+        out = [list(sq) for sq in seqs]
+        out[ri], out[rj] = new_a, new_b
+        return out
+
     # ------------------------------------------------------------------ recreate
     def recreate(self, seqs: _Seqs, removed: list[int]) -> _Seqs | None:
         """Reinsert ``removed`` in random order, each at its cheapest place (None: a cage
@@ -342,7 +396,8 @@ class _Lns:
         return [self.insert_cost(ri, base[:q] + [c] + base[q:]) for q in positions]
 
     # ------------------------------------------------------------------ driver
-    def run(self, seqs: _Seqs, stop: Callable[[], bool]) -> tuple[_Seqs, bool]:
+    def run(self, seqs: _Seqs, stop: Callable[[], bool],
+            elapsed: Callable[[], float] | None) -> tuple[_Seqs, bool]:
         """Best fleet found from ``seqs``; True when ``stop`` ended the search."""
         value = self.score.fleet
         cur, cur_v = [list(sq) for sq in seqs], value(seqs)
@@ -359,9 +414,13 @@ class _Lns:
             if since_best >= self.s.stall:
                 break
             self.steps += 1
-            temp = t0 * (t1 / t0) ** (it / iters)
-            partial, removed = self.ruin(cur)
-            cand = self.recreate(partial, removed)
+            progress = it / iters if elapsed is None else max(it / iters, min(1.0, elapsed()))
+            temp = t0 * (t1 / t0) ** progress
+            if len(cur) > 1 and self.rng.random() < self.s.exchange:
+                cand = self.exchange(cur)
+            else:
+                partial, removed = self.ruin(cur)
+                cand = self.recreate(partial, removed)
             since_best += 1
             if cand is None:
                 continue
@@ -376,7 +435,8 @@ class _Lns:
 def lns_search(P: Problem, seqs: _Seqs, score: FleetScore, rng: np.random.Generator,
                stop: Callable[[], bool], settings: LnsSettings | None = None,
                insert_cost: Callable[[int, Sequence[int]], float] | None = None,
-               bound: BoundInsertion | None = None) -> tuple[_Seqs, int, bool]:
+               bound: BoundInsertion | None = None,
+               elapsed: Callable[[], float] | None = None) -> tuple[_Seqs, int, bool]:
     """Simulated-annealing ruin-and-recreate search from ``seqs`` (module docstring).
 
     Parameters
@@ -398,6 +458,10 @@ def lns_search(P: Problem, seqs: _Seqs, score: FleetScore, rng: np.random.Genera
     bound : BoundInsertion, optional
         When given, the reinsertion's candidates are valued by it (lower-bound costs with
         shared prefix layers; ``insert_cost`` must then be the same lower-bound cost).
+    elapsed : callable, optional
+        Share (0..1) of the search's time used; the temperature falls with the larger of it
+        and the share of ``settings.iterations`` made, so a search the clock cuts short has
+        cooled down by then (None: by the steps only).
 
     Returns
     -------
@@ -407,5 +471,5 @@ def lns_search(P: Problem, seqs: _Seqs, score: FleetScore, rng: np.random.Genera
     if P.n_cages == 0:
         return seqs, 0, False
     run = _Lns(P, score, settings or LnsSettings(), rng, insert_cost or score.route, bound)
-    best, stopped = run.run(seqs, stop)
+    best, stopped = run.run(seqs, stop, elapsed)
     return best, run.steps, stopped
