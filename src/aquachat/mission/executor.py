@@ -186,6 +186,10 @@ __all__ = [
 ProgressCallback = Callable[[float, float], None]
 
 
+_STOCK_PLANT_STEP = Physics.step
+"""The plant step :func:`fleet_steps` runs in compiled code; a plant class with its own
+``step`` (a test's fault injection) is stepped through it, per step."""
+
 _RESUME = -1
 """Loop stage after a recorded step whose control the batch ran: its plant step is next."""
 
@@ -798,12 +802,14 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
     def _fused_ready(self) -> bool:
         """The next steps need no Python until an event: ideal conditions, every unparked ROV on
         the compiled control, nothing changed, no failure to begin, no degraded estimate to
-        refine, no current, the detector's detection batched."""
+        refine, no current, the detector's detection batched, the stock plant step."""
         if self.changed or self.degraded_est or self.use_current:
             return False
         if self.failure is not None and not self.failsafe_active:
             return False
         if self._det_batch is None or self.phys.thrust is not self._tel_thrust:
+            return False
+        if type(self.phys).step is not _STOCK_PLANT_STEP:  # a plant of its own: per step
             return False
         if self._tel_lanes is not self._det_lanes:
             self._det_batch.set_lanes([lane[0] for lane in self._tel_lanes])
