@@ -83,10 +83,15 @@ re-exported here.
 
 Speed
 -----
-One batched plant step per control step for all vehicles; per vehicle and step the Python work is
-the reference sample, the compiled PID and allocator kernels, and (default) one telemetry sample
-plus one detector update. A docked, finished ROV is parked (no control, no telemetry). See
-``benchmarks/bench_mission.py`` for the real-time factor.
+In ideal conditions the vehicles are stepped together (:mod:`aquachat.mission.batch`): between
+Python events one compiled call runs the steps -- every vehicle's reference, PID, allocation,
+telemetry and detector update, the separation check and the batched plant step -- and Python
+runs the events (sequencing, faults, a detection to handle, a separation crossing) and every
+recorded step's battery, sample and safety checks. ``_Executor.batched = False`` flies the same
+arithmetic vehicle by vehicle (the reference sample, the compiled PID and allocator kernels, one
+telemetry sample and one detector update per vehicle and step), as realistic conditions always
+do. A docked, finished ROV is parked (no control, no telemetry). See
+``benchmarks/bench_fleet.py`` and ``benchmarks/bench_mission.py`` for the real-time factor.
 """
 
 from __future__ import annotations
