@@ -306,7 +306,7 @@ class _AngleBounds:
     def ensure_pairs(self, cols: np.ndarray) -> None:
         """Make the cell tables of every circle pair within the trips ``cols`` (rows, -1
         padded). Stored as float32 rounded down (one step toward -inf), so still bounds; the
-        store grows geometrically."""
+        store grows geometrically, to at most one table per pair (``4 G^2`` bytes each)."""
         need = set()
         for t1 in range(cols.shape[1]):
             for t2 in range(t1 + 1, cols.shape[1]):
@@ -319,8 +319,9 @@ class _AngleBounds:
             return
         base = self.n_pairs
         if base + len(need) > self.pair.shape[0]:
-            grown = np.empty((max(2 * self.pair.shape[0], base + len(need), 64), self.G,
-                              self.G), dtype=np.float32)
+            n = self.pair_of.shape[0]
+            size = min(max(2 * self.pair.shape[0], 64), n * (n - 1) // 2)
+            grown = np.empty((max(size, base + len(need)), self.G, self.G), dtype=np.float32)
             grown[:base] = self.pair[:base]
             self.pair = grown
         down = np.float32(-np.inf)
