@@ -3,17 +3,21 @@
 Steps (:meth:`Heuristic.run`): cheapest insertion on centre distances
 (:meth:`~Heuristic.construct`); local search (:meth:`~Heuristic.improve`: relocation of one
 cage next to one of its nearest cages or to either end of any allowed route, best move per cage;
-2-opt inside routes) alternating with a deterministic large-neighbourhood search
-(:meth:`~Heuristic.ruin_recreate`); then :meth:`~Heuristic.finish`: final stations by a min-cost
-assignment, angles refined per route, short routes re-solved exactly
-(:meth:`~Heuristic.polish`), final stations re-assigned on the true last positions
-(:meth:`~Heuristic.retarget_finals`).
+2-opt inside routes); then, in count mode, simulated-annealing ruin and recreate
+(:meth:`~Heuristic.anneal`, :mod:`~aquachat.planning.exact.lns`: routes valued by their
+refined length, estimated, final stations by an assignment; steps from a
+``numpy.random.Generator`` seeded with ``seed``), with move cost the deterministic
+large-neighbourhood search (:meth:`~Heuristic.ruin_recreate`) alternating with the local
+search; then :meth:`~Heuristic.finish`: final stations by a min-cost assignment on the refined
+routes, short routes re-solved exactly (:meth:`~Heuristic.polish`), final stations re-assigned
+on the true last positions (:meth:`~Heuristic.retarget_finals`).
 
 Routes are scored by the docking dynamic programme on lower-bound legs plus a large penalty per
 docking (so the fleet's dockings are minimised first, count mode); with
 ``move_cost_per_m > 0`` by the battery-safe pattern
 (:func:`~aquachat.planning.exact.patterns.safe_pattern`). All time checks read the
-:class:`~aquachat.planning.exact.search.Clock`. Deterministic apart from the time limit.
+:class:`~aquachat.planning.exact.search.Clock`. Deterministic for a seed unless the time limit
+cuts a step short.
 """
 
 from __future__ import annotations
@@ -59,6 +63,17 @@ def _centre_distances(P: Problem) -> np.ndarray:
 class Heuristic:
     """Construction, local search and large-neighbourhood search (see the module docstring).
 
+    Parameters
+    ----------
+    P : Problem
+    clock : Clock
+        Read in every step.
+    seed : int
+        Seed of the annealing's ``numpy.random.Generator`` (count mode).
+    search_share : float
+        Share of the time limit (from the clock's start) at which the search ends; the
+        finish (refinement, polish) follows.
+
     Attributes
     ----------
     moves : int
@@ -67,10 +82,12 @@ class Heuristic:
         The step the clock cut short (``""`` when none was).
     """
 
-    def __init__(self, P: Problem, clock: Clock, seed: int = 0):
+    def __init__(self, P: Problem, clock: Clock, seed: int = 0,
+                 search_share: float = _SEARCH_SHARE):
         self.P = P
         self.clock = clock
         self.seed = seed
+        self.search_share = search_share
         self.cache: dict[tuple[int, tuple[int, ...]], list[float]] = {}
         self.moves = 0
         self.stopped_in = ""
@@ -483,7 +500,7 @@ class Heuristic:
     def run(self) -> list[SolvedRoute]:
         """The heuristic's routes, one per ROV in world order."""
         seqs = self.construct()
-        stop_at = self.clock.at_share(_SEARCH_SHARE)
+        stop_at = self.clock.at_share(self.search_share)
         seqs = self.improve(seqs, stop_at)
         if self.P.count_mode:
             return self.finish(self.anneal(seqs, stop_at))

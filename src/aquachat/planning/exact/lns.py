@@ -214,6 +214,14 @@ class BoundInsertion:
         return out
 
 
+def _order_kept(seq: Sequence[int], ordered: Sequence[int]) -> bool:
+    """True when the cages of ``ordered`` that ``seq`` holds appear in that order (a route
+    being rebuilt may lack some of them)."""
+    where = {c: q for q, c in enumerate(seq)}
+    pos = [where[c] for c in ordered if c in where]
+    return all(a < b for a, b in zip(pos, pos[1:], strict=False))
+
+
 def _flipped(stops: Sequence[RouteStop]) -> list[list[RouteStop]]:
     """``stops`` and its variants with the directions of one charge segment, or of all,
     reversed (at most 3 segments flipped one by one)."""
@@ -314,11 +322,11 @@ class _Lns:
         p = int(self.rng.integers(len(a) + 1))
         q = int(self.rng.integers(len(b) + 1))
         new_a, new_b = a[:p] + b[q:], b[:q] + a[p:]
-        for r, new in ((ri, new_a), (rj, new_b)):
-            if any(r not in self.hosts[c] for c in new):
-                return None
-            if not order_ok(new, self.P.rovs[r].ordered):
-                return None
+        pairs = ((ri, new_a), (rj, new_b))
+        if any(r not in self.hosts[c] for r, new in pairs for c in new):
+            return None
+        if not all(order_ok(new, self.P.rovs[r].ordered) for r, new in pairs):
+            return None
         out = [list(sq) for sq in seqs]
         out[ri], out[rj] = new_a, new_b
         return out
@@ -361,7 +369,7 @@ class _Lns:
                 extra = DOCK_PENALTY_M * ((rv.least_dockings(len(base) + 1) or 0)
                                           - (rv.least_dockings(len(base)) or 0))
             for q, blink in zip(positions, skip, strict=True):
-                if blink or (ordered and not order_ok(base[:q] + [c] + base[q:], ordered)):
+                if blink or (ordered and not _order_kept(base[:q] + [c] + base[q:], ordered)):
                     continue
                 cheap = extra + (self._cheap_delta(ri, base, q, c)
                                  if self.bound is not None else 0.0)
