@@ -113,3 +113,36 @@ def test_batched_mission_equals_the_per_vehicle_mission(monkeypatch: pytest.Monk
         kinds = {e.kind for e in batch.events}
         assert {"fault_detected", "replan"} <= kinds
         assert math.isfinite(batch.sim_time_s)
+
+
+def test_a_divergence_inside_the_batch_is_the_per_vehicle_one(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """A shove of ROV2 at the 20 s progress step runs away a few steps later, inside the
+    compiled steps: undone there, raised by Physics.step, handled as in the per-vehicle run."""
+    from aquachat.vehicle.physics import Physics
+
+    def fly(batched: bool) -> object:
+        plants: list[Physics] = []
+
+        def make(*args: object, **kwargs: object) -> Physics:
+            plants.append(Physics(*args, **kwargs))  # the stock plant: the batch may fuse
+            return plants[-1]
+
+        def progress(t: float, total: float) -> None:
+            if 20.0 <= t < 21.0:
+                plants[0].disturbance_buffer[1, 0] = 4000.0  # N, held: a runaway in ~0.1 s
+
+        monkeypatch.setattr(executor, "Physics", make)
+        monkeypatch.setattr(executor._Executor, "batched", batched)
+        world = _world()
+        return executor.run_mission(world, plan_exact(world).plan, rng=np.random.default_rng(3),
+                                    config=MissionConfig.quick(), progress=progress)
+
+    one, batch = fly(False), fly(True)
+    assert not batch.success and "diverged" in (batch.failure or "")
+    assert batch.failure == one.failure
+    assert [(e.t, e.rov, e.kind) for e in batch.events] == [
+        (e.t, e.rov, e.kind) for e in one.events]
+    assert batch.rovs["ROV2"].status == "stranded"
+    for rov, out in one.rovs.items():
+        assert np.array_equal(out.trace.sim.position, batch.rovs[rov].trace.sim.position)
