@@ -104,7 +104,8 @@ def test_more_rovs_than_slots_queue_first_come_first_served() -> None:
 # ---------------------------------------------------------------- missions (issue 10 cases)
 
 
-def _fly(sid: str, faults: tuple[str, ...] = (), **config: object):
+def _fly(sid: str, faults: tuple[str, ...] = (), objective: str = "distance",
+         **config: object):
     from aquachat.mission.config import MissionConfig
     from aquachat.mission.executor import run_mission
     from aquachat.mission.faults import parse_fault
@@ -114,7 +115,9 @@ def _fly(sid: str, faults: tuple[str, ...] = (), **config: object):
 
     world = builtin_scenario(sid)
     intent = interpret("Inspect all fish nets", world)
-    plan = plan_exact(world, intent).plan
+    # the least-distance plan: the issue-10 cases below are its timelines (the planner's
+    # default objective is now the makespan)
+    plan = plan_exact(world, intent, objective=objective).plan
     cfg = MissionConfig(**config)  # type: ignore[arg-type]
     return run_mission(world, plan, intent=intent, faults=[parse_fault(f) for f in faults],
                        rng=np.random.default_rng(0), config=cfg)
@@ -137,6 +140,17 @@ def test_rovs_keep_apart_and_succeed(sid: str, faults: tuple[str, ...]) -> None:
         assert slots and slots[0].data["station"] == "docking_station_1"
         assert res.final_plan["ROV2"].actions  # the plan still names the station
         assert any(a.target == "docking_station_1" for a in res.final_plan["ROV2"].actions)
+
+
+def test_the_readme_main_job_by_the_default_makespan_keeps_apart_and_succeeds() -> None:
+    """paper-w0 "Inspect all fish nets" planned by the default objective: both ROVs work (ROV1
+    two cages after recharging, ROV2 three), apart, and the mission ends sooner than the
+    least-distance plan's 3360.7 s."""
+    res = _fly("paper-w0", objective="makespan")
+    assert res.separation is not None and res.separation.ok, res.separation.describe()
+    assert res.success, res.failure
+    assert sorted(len(r.cages_inspected) for r in res.rovs.values()) == [2, 3]
+    assert res.sim_time_s < 3360.0
 
 
 def test_queueing_at_a_full_station_keeps_apart() -> None:
@@ -176,7 +190,7 @@ def test_same_seed_same_run_with_slots_and_waits() -> None:
     from aquachat.world.registry import builtin_scenario
 
     world = builtin_scenario("paper-final")
-    plan = plan_exact(world).plan
+    plan = plan_exact(world, objective="distance").plan  # the issue-10 case's timeline
     faults = [parse_fault("ROV1:T2@70s"), parse_fault("ROV1:T4@100s")]  # was 0.042 m at 310.9 s
 
     def fly():
