@@ -8,8 +8,10 @@ its cages, and every run of consecutive cages as long as a charge (so that a doc
 with its cages when every ROV's charges are full), is tried at every position of every other
 ROV that may inspect them (each route
 keeping its final station, so station capacity holds; docking patterns by the docking dynamic
-programme, angles refined, battery checked); the move that lowers the larger of the two
-routes' values the most is made when it lowers the makespan and does not add a docking. It
+programme; in count mode valued at the refinement's starting angles, an upper bound of the
+refined length, otherwise refined with the battery checked); the move that lowers the larger
+of the two routes' values the most is made, its two routes refined, when it lowers the
+makespan and does not add a docking. It
 stops when no move helps, after ``max_moves`` moves, or when ``stop()`` returns True. Every
 route stays a valid route of the planner, so the plan stays valid.
 """
@@ -22,20 +24,27 @@ from collections.abc import Callable, Sequence
 from aquachat.planning.exact.objective import ObjectiveModel
 from aquachat.planning.exact.patterns import docking_dp, order_ok
 from aquachat.planning.exact.problem import Problem, RovSpec
-from aquachat.planning.exact.routes import SolvedRoute, empty_route, refine_stops
+from aquachat.planning.exact.routes import (
+    RouteStop,
+    SolvedRoute,
+    empty_route,
+    quick_route_length,
+    refine_stops,
+    route_nodes,
+)
 
 __all__ = ["balance_makespan"]
 
 
-def _cages(rt: SolvedRoute) -> list[int]:
+def _cages(rt: SolvedRoute | _Estimate) -> list[int]:
     return [st.cage for st in rt.stops if st.cage is not None]
 
 
-def _docks(rt: SolvedRoute) -> int:
+def _docks(rt: SolvedRoute | _Estimate) -> int:
     return sum(1 for st in rt.stops if st.cage is None)
 
 
-def _value(model: ObjectiveModel, rv: RovSpec, rt: SolvedRoute) -> float:
+def _value(model: ObjectiveModel, rv: RovSpec, rt: SolvedRoute | _Estimate) -> float:
     if rt.final is None:
         return 0.0
     return model.route_value(rv, rt.length, _cages(rt), _docks(rt), len(rt.stops) + 1)
@@ -53,15 +62,61 @@ def _route(P: Problem, rv: RovSpec, seq: Sequence[int], final: int) -> SolvedRou
     return refine_stops(P, rv, patterns[final], final)
 
 
+class _Estimate:
+    """A route valued without its refinement (count mode): the docking programme's pattern
+    at the refinement's starting angles after ``sweeps`` local sweeps
+    (:func:`~aquachat.planning.exact.routes.quick_route_length`, an upper bound of the
+    refined length); ``stops`` and ``final`` as in :class:`SolvedRoute`."""
+
+    __slots__ = ("final", "length", "stops")
+
+    def __init__(self, stops: tuple[RouteStop, ...], final: int | None, length: float):
+        self.stops, self.final, self.length = stops, final, length
+
+
+def _estimate(P: Problem, rv: RovSpec, seq: Sequence[int], final: int,
+              sweeps: int) -> SolvedRoute | _Estimate | None:
+    """:func:`_route` without the refinement in count mode (the refined route otherwise)."""
+    if not P.count_mode or not seq:
+        return _route(P, rv, seq, final)
+    if rv.ordered and not order_ok(seq, rv.ordered):
+        return None
+    bounds, patterns = docking_dp(P, rv, seq)
+    if not math.isfinite(bounds[final]):
+        return None
+    stops = tuple(patterns[final])
+    return _Estimate(stops, final, quick_route_length(route_nodes(P, rv, stops, final),
+                                                          sweeps))
+
+
 def _final(P: Problem, rv: RovSpec, rt: SolvedRoute) -> int | None:
     """The station a route ends at (its start station when it stays)."""
     return rt.final if rt.final is not None else rv.at_station
 
 
+def _refined(P: Problem, rv: RovSpec, rt: SolvedRoute | _Estimate) -> SolvedRoute | None:
+    """The refined route of an estimate (a solved route as it is)."""
+    if isinstance(rt, SolvedRoute):
+        return rt
+    assert rt.final is not None
+    return refine_stops(P, rv, rt.stops, rt.final)
+
+
 def balance_makespan(P: Problem, routes: list[SolvedRoute], model: ObjectiveModel,
                      stop: Callable[[], bool] | None = None,
                      max_moves: int = 1000) -> list[SolvedRoute]:
-    """Routes with a makespan no larger than ``routes``' (module docstring)."""
+    """Routes with a makespan no larger than ``routes``' (module docstring): moves valued at
+    the starting angles first (fast), then after two local angle sweeps (within about 1e-5
+    of the refined length, so that small gains are seen too)."""
+    for sweeps in (0, 2):
+        routes = _balance(P, routes, model, stop, max_moves, sweeps)
+    return routes
+
+
+def _balance(P: Problem, routes: list[SolvedRoute], model: ObjectiveModel,
+             stop: Callable[[], bool] | None, max_moves: int,
+             sweeps: int) -> list[SolvedRoute]:
+    """One pass of :func:`balance_makespan` with estimates of ``sweeps`` angle sweeps."""
     routes = list(routes)
     values = [_value(model, rv, rt) for rv, rt in zip(P.rovs, routes, strict=True)]
     for _ in range(max_moves):
@@ -74,11 +129,11 @@ def balance_makespan(P: Problem, routes: list[SolvedRoute], model: ObjectiveMode
         f_c = _final(P, rv_c, routes[crit])
         if not seq_c or f_c is None or rv_c.required:
             break
-        best: tuple[float, int, SolvedRoute, SolvedRoute] | None = None
+        best: tuple[float, int, SolvedRoute | _Estimate, SolvedRoute | _Estimate] | None = None
         runs = sorted({1, min(max(rv_c.charge_inspections, 1), len(seq_c))})
         for size, pos in ((b, p) for b in runs for p in range(len(seq_c) - b + 1)):
             block = seq_c[pos:pos + size]
-            left = _route(P, rv_c, seq_c[:pos] + seq_c[pos + size:], f_c)
+            left = _estimate(P, rv_c, seq_c[:pos] + seq_c[pos + size:], f_c, sweeps)
             if left is None:
                 continue
             v_left = _value(model, rv_c, left)
@@ -92,7 +147,8 @@ def balance_makespan(P: Problem, routes: list[SolvedRoute], model: ObjectiveMode
                 for ins in range(len(seq_o) + 1):
                     if stop is not None and stop():
                         return routes
-                    moved = _route(P, rv_o, [*seq_o[:ins], *block, *seq_o[ins:]], f_o)
+                    moved = _estimate(P, rv_o, [*seq_o[:ins], *block, *seq_o[ins:]], f_o,
+                                      sweeps)
                     if moved is None or _docks(left) + _docks(moved) > docks_before:
                         continue
                     worst = max(v_left, _value(model, rv_o, moved))
@@ -100,7 +156,11 @@ def balance_makespan(P: Problem, routes: list[SolvedRoute], model: ObjectiveMode
                         best = (worst, o, left, moved)
         if best is None:
             break
-        _, o, left, moved = best
+        _, o, left_e, moved_e = best
+        left, moved = _refined(P, rv_c, left_e), _refined(P, P.rovs[o], moved_e)
+        if left is None or moved is None or max(
+                _value(model, rv_c, left), _value(model, P.rovs[o], moved)) >= span * (1 - 1e-9):
+            break
         routes[crit], routes[o] = left, moved
         values[crit], values[o] = _value(model, rv_c, left), _value(model, P.rovs[o], moved)
     return routes

@@ -436,7 +436,7 @@ def _solve(P: Problem, clock: Clock,
     trip_lower = colgen_trip_bound(P, check=lambda: clock.now() > cap).bound
     budget.timed("lower bound", t0)
     t0 = time.perf_counter()
-    heur = Heuristic(P, clock, search_share=0.55 if obj is not None and obj.uses_max else 0.7)
+    heur = Heuristic(P, clock, search_share=0.45 if obj is not None and obj.uses_max else 0.7)
     routes = heur.run()
     nodes += heur.moves
     budget.stop("time limit", heur.stopped_in)
