@@ -53,6 +53,7 @@ __all__ = [
     "SavedRun",
     "VOLATILE_SUMMARY_KEYS",
     "check_faults",
+    "holding_check",
     "interpret_instruction",
     "load_scenario",
     "plan",
@@ -520,7 +521,8 @@ class MissionRun:
         """The ``summary.json`` content of the run (without the recorder's bookkeeping)."""
         from aquachat.mission import mission_summary
 
-        return {**mission_summary(self.result), "startup_s": self.startup_s}
+        return {**mission_summary(self.result), "startup_s": self.startup_s,
+                **_holding_summary(self.scenario, self.config)}
 
     def save(self, folder: str | os.PathLike[str], *, figures: bool = True) -> SavedRun:
         """Write the run folder: scenario.yaml, plan.json, config.yaml, events.jsonl, Parquet
@@ -689,6 +691,24 @@ def simulate(
     return _fly(world, flown, run_config, progress, None if out is None else Path(out), model)
 
 
+def holding_check(world: Scenario, config: MissionConfig) -> dict[str, dict[str, Any]]:
+    """Pre-flight holding authority of every ROV of ``world`` in ``config``'s realistic
+    conditions (:func:`aquachat.vehicle.authority.preflight_holding`; empty when ideal): can it
+    hold station in the current within the tilt limit? Advisory: plans are not changed."""
+    if config.conditions != "realistic":
+        return {}
+    from aquachat.vehicle.authority import preflight_holding
+
+    return preflight_holding({r.id: (r.K, r.health_factors) for r in world.rovs},
+                             config.realistic)
+
+
+def _holding_summary(world: Scenario, config: MissionConfig) -> dict[str, Any]:
+    """``summary.json``'s ``holding_authority`` (realistic runs only)."""
+    found = holding_check(world, config)
+    return {"holding_authority": found} if found else {}
+
+
 def _replanner_client(replanner: str, llm: str | None, client: LLMClient | None,
                       transcript: str | os.PathLike[str] | None) -> LLMClient | None:
     """The model client of the ``"mas"`` replanner (None for ``"exact"``).
@@ -759,7 +779,8 @@ def _fly(world: Scenario, flown: Plan, run_config: RunConfig,
             live.abort(err)
         raise
     if live is not None:
-        live.close({**mission_summary(result), "startup_s": startup_s})
+        live.close({**mission_summary(result), "startup_s": startup_s,
+                    **_holding_summary(world, run_config.mission)})
     return MissionRun(result, world, flown, run_config, out, tape,
                       replan_results=() if llm_replanner is None
                       else tuple(llm_replanner.results), startup_s=startup_s)

@@ -115,3 +115,23 @@ def test_bad_inputs_are_refused():
                           tilt_limit_rad=TILT)
     with pytest.raises(ValueError):
         can_hold(_report(()), PARAMS, -0.1)
+
+
+def test_preflight_check_of_paper_final_names_rov2():
+    """The realistic mission's pre-flight check (api.holding_check, printed by the CLI, in
+    summary.json): ROV1 holds everywhere, ROV2 (T2, T5 failed) not sideways."""
+    from aquachat import api
+    from aquachat.mission.config import MissionConfig
+    from aquachat.vehicle.authority import holding_warning
+
+    world = api.load_scenario("paper-final")
+    assert api.holding_check(world, MissionConfig()) == {}  # ideal: nothing to check
+    found = api.holding_check(world, MissionConfig(conditions="realistic"))
+    assert found["ROV1"]["holds"] and holding_warning("ROV1", found["ROV1"]) is None
+    rov2 = found["ROV2"]
+    assert not rov2["holds"] and rov2["failed_thrusters"] == [2, 5]
+    assert rov2["worst"]["direction"] in ("sway+", "sway-")
+    text = holding_warning("ROV2", rov2)
+    assert text is not None
+    for part in ("ROV2", "T2, T5", "sway", "0.30 m/s", "N available", "N needed"):
+        assert part in text, text

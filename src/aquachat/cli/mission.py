@@ -44,7 +44,7 @@ from aquachat.cli.plan import ObjectiveOpt, objective_line
 
 if TYPE_CHECKING:
     from aquachat.api import MissionRun
-    from aquachat.mission.config import RunConfig
+    from aquachat.mission.config import MissionConfig, RunConfig
     from aquachat.world.models import Scenario
 
 __all__ = [
@@ -193,6 +193,18 @@ def _print_summary(run: MissionRun, run_dir: Path, notes: list[str]) -> None:
     out.print(f"run folder: {run_dir}")
 
 
+def _warn_holding(world: Scenario, settings: MissionConfig) -> None:
+    """Before flying in realistic conditions: warn of every ROV that cannot hold station in the
+    current within the tilt limit (:func:`aquachat.api.holding_check`; the plan is unchanged,
+    summary.json's ``holding_authority`` records it)."""
+    from aquachat.vehicle.authority import holding_warning
+
+    for rov, entry in api.holding_check(world, settings).items():
+        text = holding_warning(rov, entry)
+        if text is not None:
+            err.print(f"warning: {text}", markup=False, highlight=False, soft_wrap=True)
+
+
 def _execute(run: RunFn, run_dir: Path, figures: bool) -> MissionRun:
     """Fly under a progress bar, recording into ``run_dir``; figures; the summary. Exits 2 on an
     API error; returns the run (the caller exits 0 or 1)."""
@@ -243,6 +255,7 @@ def simulate_cmd(
         report = api.validate(text, world, intent=intent)
         if not report.valid:
             raise api.PlanRejected(report)
+    _warn_holding(world, settings.mission)
 
     def run(progress: Callable[[float, float], None], run_dir: Path) -> MissionRun:
         return api.simulate(text, world, faults=settings.faults, config=settings.mission,
@@ -320,6 +333,7 @@ def mission_cmd(
         out.print(f"objective {planned.exact.objective}: {objective_line(planned.exact)}; "
                   f"total travel {planned.exact.total_distance_m:.2f} m", markup=False)
     print_approach_summary(planned)
+    _warn_holding(world, settings.mission)
 
     def run(progress: Callable[[float, float], None], run_dir: Path) -> MissionRun:
         return api.simulate(planned, world, faults=settings.faults, config=settings.mission,

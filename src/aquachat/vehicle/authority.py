@@ -35,12 +35,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from aquachat.vehicle.params import BlueROV2Params
-from aquachat.vehicle.thruster_config import check_health
+from aquachat.vehicle.params import NET_BUOYANCY_SCALE, BlueROV2Params
+from aquachat.vehicle.thruster_config import check_health, thrust_bounds
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from aquachat.vehicle.conditions import RealisticConditions
 
 __all__ = [
     "AuthorityReport",
@@ -51,6 +57,8 @@ __all__ = [
     "drag_to_hold",
     "holding_authority",
     "max_force_along",
+    "preflight_holding",
+    "holding_warning",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -352,6 +360,11 @@ class HoldingCheck:
         """The directions that do not hold."""
         return tuple(f for f in self.findings if not f.holds)
 
+    def worst(self) -> HoldingFinding:
+        """The direction with the smallest ratio available / needed."""
+        return min(self.findings,
+                   key=lambda f: f.available_n / f.needed_n if f.needed_n > 0 else np.inf)
+
 
 def can_hold(
     report: AuthorityReport,
@@ -396,3 +409,79 @@ def can_hold(
         findings.append(HoldingFinding(entry.name, along.direction, along.available_n, needed,
                                        along.feasible and along.available_n >= needed))
     return HoldingCheck(float(current_speed_mps), float(margin), tuple(findings))
+
+
+def preflight_holding(
+    vehicles: Mapping[str, tuple[ArrayLike, ArrayLike]],
+    conditions: RealisticConditions,
+    params: BlueROV2Params | None = None,
+) -> dict[str, dict[str, object]]:
+    """Pre-flight holding check of each vehicle in realistic ``conditions`` (JSON-ready).
+
+    The inputs come from the conditions, not from the plant a run draws: the restoring moment
+    ``z_g W`` of the controller's model ``params`` (what the tilt-safe allocator bounds its
+    moments with) at ``conditions.tilt_limit``; a heave load of either sign of
+    ``model_error * NET_BUOYANCY_SCALE * W`` (the plant's trim band, 3.3 N at +-30 %); the
+    drag times ``1 + model_error`` (the damping band); the current's surface speed
+    (``conditions.water.speed``, gusts aside).
+
+    Parameters
+    ----------
+    vehicles : mapping
+        Vehicle id -> (K (6 x m), health (m,)).
+    conditions : RealisticConditions
+    params : BlueROV2Params, optional
+        The controller's model (default nominal).
+
+    Returns
+    -------
+    dict
+        Per vehicle: ``failed_thrusters``, ``current_speed_mps``, ``margin``,
+        ``heave_load_n``, ``moment_limit_nm``, ``holds`` (every horizontal direction),
+        ``shortfalls`` and ``worst`` (:meth:`HoldingFinding.to_dict`); empty without a tilt
+        limit (no bound to check).
+    """
+    if conditions.tilt_limit is None:
+        return {}
+    model = params or BlueROV2Params()
+    speed = conditions.water.speed
+    margin = 1.0 + conditions.model_error
+    trim = conditions.model_error * NET_BUOYANCY_SCALE * model.weight
+    out: dict[str, dict[str, object]] = {}
+    for vid, (K, health) in vehicles.items():
+        lo, hi = thrust_bounds(health)
+        report = holding_authority(K, health, lo, hi,
+                                   restoring_moment_nm=model.z_g * model.weight,
+                                   tilt_limit_rad=conditions.tilt_limit, heave_load_n=trim)
+        check = can_hold(report, model, speed, margin)
+        out[vid] = {
+            "failed_thrusters": list(report.failed_thrusters),
+            "current_speed_mps": round(speed, 4),
+            "margin": margin,
+            "heave_load_n": round(trim, 3),
+            "moment_limit_nm": round(report.moment_limit_nm, 4),
+            "holds": check.holds,
+            "shortfalls": [f.to_dict() for f in check.shortfalls],
+            "worst": check.worst().to_dict(),
+        }
+    return out
+
+
+def holding_warning(vehicle: str, entry: Mapping[str, object]) -> str | None:
+    """The operator's warning for one :func:`preflight_holding` entry (None when it holds)."""
+    if entry["holds"]:
+        return None
+    worst = entry["worst"]
+    assert isinstance(worst, dict)
+    shortfalls = entry["shortfalls"]
+    assert isinstance(shortfalls, list)
+    failed = entry["failed_thrusters"]
+    assert isinstance(failed, list)
+    thrusters = ", ".join(f"T{t}" for t in failed) or "none"
+    names = ", ".join(str(f["direction"]) for f in shortfalls)
+    return (f"holding authority: {vehicle} (failed thrusters {thrusters}) cannot hold station "
+            f"in the {entry['current_speed_mps']:.2f} m/s current with the water on its "
+            f"{worst['direction']} side: {worst['available_n']:.1f} N available within the "
+            f"tilt limit vs {worst['needed_n']:.1f} N needed (drag x {entry['margin']:.2f}); "
+            f"short in {len(shortfalls)} of the directions checked ({names}). The plan is "
+            "flown as planned (planning with holding authority is not done yet).")
