@@ -477,7 +477,10 @@ class Heuristic:
     def anneal(self, seqs: _Seqs, stop_at: float) -> _Seqs:
         """Simulated-annealing ruin and recreate over refined-length estimates
         (:func:`~aquachat.planning.exact.lns.lns_search`, count mode), from ``seqs``; the
-        random steps come from ``numpy.random.default_rng(self.seed)``."""
+        random steps come from ``numpy.random.default_rng(self.seed)``. Up to
+        :data:`_SMALL_CAGES` cages the temperature falls with the steps only (the plan does not
+        depend on the machine's speed unless the clock stops the search); beyond, also with
+        the time used, so a search the clock cuts short has cooled down."""
         P = self.P
         small = P.n_cages <= _SMALL_CAGES
         score = FleetScore(P, self.cost, sweeps=2 if small else 0, flips=small)
@@ -490,7 +493,7 @@ class Heuristic:
             P, seqs, score, np.random.default_rng(self.seed),
             lambda: self.clock.now() > stop_at, settings,
             insert_cost=self.cost, bound=BoundInsertion(P),
-            elapsed=lambda: (self.clock.now() - t_begin) / span)
+            elapsed=None if small else lambda: (self.clock.now() - t_begin) / span)
         self.moves += score.evaluations + steps
         if stopped:
             self._stopped("large-neighbourhood search")

@@ -21,7 +21,8 @@ or random cages), reinsert them one by one in random order at their cheapest pla
 allowed routes (lower-bound or quick length, with a few positions skipped at random, "blinks"),
 accept the result when it is better, or worse by less than the temperature allows; keep the
 best. All randomness comes from the :class:`numpy.random.Generator` passed in, so the search
-is deterministic for a seed unless the clock stops it first.
+is deterministic for a seed unless the clock stops it first (or, with ``elapsed``, sets the
+cooling).
 """
 
 from __future__ import annotations
