@@ -324,3 +324,42 @@ def test_mission_state_requires_every_rov() -> None:
 def test_inspect_net_helper_types() -> None:
     # the replanned plans use the plan model's action classes
     assert InspectNet("cage_1", "top-to-bottom").distance == 3.0
+
+
+def test_exact_replanner_plans_by_its_objective_and_the_runs_timing(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The replanner passes its objective and timing model to the planner: its plan is the
+    planner's plan for that objective and timing, and a run's default replanner carries the
+    run's own timing model (not the planner's defaults)."""
+    import aquachat.mission.executor as executor
+    from aquachat.mission.config import MissionConfig
+    from aquachat.planning.exact import plan_exact
+    from aquachat.planning.exact.objective import TimingModel
+
+    world = tiny_world()
+    state = _state(world, {"ROV1": (1.0, 5.0, -1.0), "ROV2": (15.0, 1.0, -2.0)},
+                   {"ROV1": 100.0, "ROV2": 100.0}, {"ROV1": set(), "ROV2": set()}, [])
+    slow = TimingModel(cruise_speed=0.1, recharge_time_s=5000.0)
+    for objective, timing in (("distance", None), ("makespan", None), ("makespan", slow)):
+        got = ExactReplanner(time_limit_s=5.0, objective=objective, timing=timing)(state)
+        want = plan_exact(state.current_scenario(), state.remaining_intent(), time_limit_s=5.0,
+                          objective=objective, timing=timing).plan
+        assert got == want, (objective, timing)
+
+    seen: list[object] = []
+
+    class Spy(executor._Executor):
+        def __init__(self, *args: object) -> None:
+            seen.append(args[6])  # the replanner run_mission chose
+            raise RuntimeError("stop")
+
+    monkeypatch.setattr(executor, "_Executor", Spy)
+    cfg = MissionConfig(cruise_speed=0.3, recharge_time_s=120.0)
+    plan = plan_exact(world, time_limit_s=5.0).plan
+    with pytest.raises(RuntimeError, match="stop"):
+        executor.run_mission(world, plan, rng=np.random.default_rng(0), config=cfg)
+    rp = seen[0]
+    assert isinstance(rp, ExactReplanner)
+    assert rp.timing == TimingModel.from_settings(cfg)
+    assert rp.timing is not None
+    assert rp.timing.cruise_speed == 0.3 and rp.timing.recharge_time_s == 120.0

@@ -157,6 +157,7 @@ from aquachat.mission.sequencing import (
 )
 from aquachat.mission.telemetry import MotionSensorModel, Telemetry
 from aquachat.planning.controllability import is_capable
+from aquachat.planning.exact.objective import TimingModel
 from aquachat.planning.grammar import parse_plan
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.plan import InspectNet, MoveTo, Plan, RovPlan
@@ -1127,6 +1128,7 @@ def run_mission(
         )
     if not isinstance(plan, Plan):
         plan = parse_plan(plan)
-    rp = replanner if replanner is not None else ExactReplanner(cfg.replan_time_limit_s)
+    rp = (replanner if replanner is not None  # the run's own timing model (speeds, helix, recharge)
+          else ExactReplanner(cfg.replan_time_limit_s, timing=TimingModel.from_settings(cfg)))
     ex = _Executor(scenario, plan, intent, faults, rng, cfg, rp, recorder, progress)
     return ex.run()

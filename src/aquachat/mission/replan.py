@@ -43,6 +43,7 @@ import numpy as np
 
 from aquachat.planning.controllability import is_capable
 from aquachat.planning.exact import InfeasibleMission, plan_exact
+from aquachat.planning.exact.objective import DEFAULT_OBJECTIVE, TimingModel
 from aquachat.planning.intent import Assignment, MissionIntent
 from aquachat.planning.plan import Plan
 from aquachat.planning.validator import validate_plan
@@ -224,14 +225,23 @@ class ExactReplanner:
     ----------
     time_limit_s : float
         Wall-clock budget of :func:`~aquachat.planning.exact.plan_exact`, s.
+    objective : {"makespan", "distance", "energy"}
+        What the remaining plan minimises after the fewest dockings (the planner's default).
+    timing : TimingModel or None
+        The timing model of the makespan and energy objectives: the run's own (speeds, helix,
+        recharge time; :meth:`TimingModel.from_settings` of the mission config), so a replan
+        minimises the completion time the executor will fly. None: the planner's defaults.
     """
 
     time_limit_s: float = 5.0
+    objective: str = DEFAULT_OBJECTIVE
+    timing: TimingModel | None = None
 
     def __call__(self, state: MissionState) -> Plan:
         try:
             result = plan_exact(
-                state.current_scenario(), state.remaining_intent(), time_limit_s=self.time_limit_s
+                state.current_scenario(), state.remaining_intent(), time_limit_s=self.time_limit_s,
+                objective=self.objective, timing=self.timing,
             )
         except InfeasibleMission as err:
             raise ReplanError(
