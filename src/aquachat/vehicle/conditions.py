@@ -87,10 +87,10 @@ class RealisticConditions:
         (the action's end moves by the delay).
     motion_detection : bool
         Also feed the fault detector's motion path (navigation estimate + IMU acceleration).
-        Off by default: on ``paper-final`` with the quick helices it declared 12-23 healthy
-        thrusters degraded or failed per run under the ±30 % plant and the current (on the
-        estimate and on the true state alike), and the replans that followed failed the
-        mission.
+        Off by default: on ``paper-final`` with the quick helices, the ±30 % plant and the
+        current it still declares healthy thrusters degraded or failed (2-6 per run with the
+        detector's water input and a 0.3 plant-error band, 12-23 before; docs/BENCHMARKS.md,
+        "Fault detection under model error"), and the replans that follow fail the mission.
     """
 
     sensors: SensorSuite = field(default_factory=lambda: SensorSuite(esc="rpm+current"))
