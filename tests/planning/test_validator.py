@@ -709,6 +709,17 @@ def test_never_raises_on_arbitrary_plan_objects(rovs):
     _no_internal_errors(rep)
 
 
+@pytest.mark.parametrize("z", [1.34e154, -1e300, 1.7e308])
+def test_huge_coordinates_are_findings_not_overflow(z):
+    """A move to z = 1.34e154 made the rollout's ``** 2`` raise OverflowError (found by the
+    property test above); the distance is now inf and the plan is refused with findings."""
+    rovs = {"ROV1": RovPlan((MoveTo("docking_station_1", 10.0, 0.0, z),)),
+            "ROV2": RovPlan((MoveTo("docking_station_2", 25.0, 25.0, z),))}
+    rep = validate_plan(Plan(rovs), W0)
+    _no_internal_errors(rep)
+    assert not rep.valid and rep.errors
+
+
 @pytest.mark.parametrize("sid", ["paper-w0", "paper-w4", "paper-s1", "paper-s4", "paper-final"])
 def test_exact_planner_plans_pass_with_consistent_distance(sid):
     from aquachat.planning.exact import plan_exact  # a broken planner fails here, never skips

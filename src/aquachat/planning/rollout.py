@@ -203,7 +203,8 @@ def rollout(
     for i, a in enumerate(actions):
         if isinstance(a, MoveTo):
             nx, ny, nz = float(a.x), float(a.y), float(a.z)
-            leg = math.sqrt((nx - x) ** 2 + (ny - y) ** 2 + (nz - z) ** 2)
+            dx, dy, dz = nx - x, ny - y, nz - z  # products, not ** (no OverflowError: inf)
+            leg = math.sqrt(dx * dx + dy * dy + dz * dz)
             x, y, z = nx, ny, nz
             level -= cost_m * leg
             arrival = level

@@ -497,7 +497,8 @@ def _num(v: object) -> bool:
 
 
 def _d3(a: tuple[float, float, float], b: tuple[float, float, float]) -> float:
-    return math.sqrt((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2 + (a[2] - b[2]) ** 2)
+    dx, dy, dz = a[0] - b[0], a[1] - b[1], a[2] - b[2]  # products: huge values give inf
+    return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
 def _join(items: Iterable[object]) -> str:
