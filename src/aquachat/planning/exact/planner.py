@@ -436,12 +436,13 @@ def _solve(P: Problem, clock: Clock,
     trip_lower = colgen_trip_bound(P, check=lambda: clock.now() > cap).bound
     budget.timed("lower bound", t0)
     t0 = time.perf_counter()
-    heur = Heuristic(P, clock, search_share=0.45 if obj is not None and obj.uses_max else 0.7)
+    rest = clock.rest()  # the heuristic's shares are of the time the bound left
+    heur = Heuristic(P, rest, search_share=0.45 if obj is not None and obj.uses_max else 0.7)
     routes = heur.run()
     nodes += heur.moves
     budget.stop("time limit", heur.stopped_in)
     if obj is not None and obj.uses_max:  # the distance plan, then the makespan balanced
-        share = clock.at_share(0.7)
+        share = rest.at_share(0.7)
         routes = balance_makespan(P, routes, obj, stop=lambda: clock.now() > share)
     budget.timed("heuristic", t0)
     t0 = time.perf_counter()

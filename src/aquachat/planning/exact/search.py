@@ -72,6 +72,13 @@ class Clock:
         """The time (clock units, s) when ``share`` of the budget has passed."""
         return self.t0 + share * (self.deadline - self.t0)
 
+    def rest(self) -> Clock:
+        """A clock on the same time source and deadline that starts now: its shares are
+        shares of the time left (so a stage after another gets its share of what remains)."""
+        c = Clock(0.0, self.now)
+        c.deadline = self.deadline
+        return c
+
 
 class ExactSearch:
     """Best-first exact search (see the module docstring).
