@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from aquachat.world import Scenario
 
-__all__ = ["tiny_world"]
+__all__ = ["three_cage_world", "tiny_world"]
 
 
 def tiny_world() -> Scenario:
@@ -28,4 +28,29 @@ def tiny_world() -> Scenario:
             {"id": "ROV1", "position": [-6.0, 0.0, -1.0], "battery": 100},
             {"id": "ROV2", "position": [18.0, 0.0, -1.0], "battery": 100},
         ],
+    })
+
+
+def three_cage_world(n_rovs: int = 2) -> Scenario:
+    """Three small cages (net 0 .. -2.5 m), two stations between them, ``n_rovs`` (2 or 3)
+    healthy ROVs at 100 % (the replanner's and the batched fleet step's tests)."""
+    rovs = [
+        {"id": "ROV1", "position": [-6.0, 0.0, -1.0], "battery": 100},
+        {"id": "ROV2", "position": [18.0, 0.0, -1.0], "battery": 100},
+        {"id": "ROV3", "position": [6.0, 16.0, -1.0], "battery": 100},
+    ]
+    if n_rovs not in (2, 3):
+        raise ValueError(f"n_rovs = {n_rovs!r}: must be 2 or 3")
+    return Scenario.model_validate({
+        "id": f"three-cages-{n_rovs}-rovs",
+        "cages": [
+            {"id": "cage_1", "x": 0.0, "y": 0.0, "net_bottom": -2.5},
+            {"id": "cage_2", "x": 12.0, "y": 0.0, "net_bottom": -2.5},
+            {"id": "cage_3", "x": 6.0, "y": 10.0, "net_bottom": -2.5},
+        ],
+        "docking_stations": [
+            {"id": "docking_station_1", "x": 6.0, "y": 4.0},
+            {"id": "docking_station_2", "x": 6.0, "y": -7.0},
+        ],
+        "rovs": rovs[:n_rovs],
     })

@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 
+from _worlds import three_cage_world  # tests/ is on sys.path (tests/conftest.py)
 from aquachat.guidance.helix import HelixTrajectory
 from aquachat.guidance.timing import TrapezoidalPolylineTrajectory
 from aquachat.guidance.trajectory import HoldTrajectory, PolylineTrajectory, SequenceTrajectory
@@ -67,23 +68,7 @@ def test_other_trajectories_are_sampled_by_their_objects() -> None:
 
 
 def _world() -> Scenario:
-    return Scenario.model_validate({
-        "id": "batch-three-cages",
-        "cages": [
-            {"id": "cage_1", "x": 0.0, "y": 0.0, "net_bottom": -2.5},
-            {"id": "cage_2", "x": 12.0, "y": 0.0, "net_bottom": -2.5},
-            {"id": "cage_3", "x": 6.0, "y": 10.0, "net_bottom": -2.5},
-        ],
-        "docking_stations": [
-            {"id": "docking_station_1", "x": 6.0, "y": 4.0},
-            {"id": "docking_station_2", "x": 6.0, "y": -7.0},
-        ],
-        "rovs": [
-            {"id": "ROV1", "position": [-6.0, 0.0, -1.0], "battery": 100},
-            {"id": "ROV2", "position": [18.0, 0.0, -1.0], "battery": 100},
-            {"id": "ROV3", "position": [6.0, 16.0, -1.0], "battery": 100},
-        ],
-    })
+    return three_cage_world(3)
 
 
 def _fly(batched: bool, monkeypatch: pytest.MonkeyPatch, faults: list[str]) -> object:

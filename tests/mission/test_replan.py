@@ -12,6 +12,7 @@ import pytest
 from hypothesis import HealthCheck, assume, event, given, settings
 from hypothesis import strategies as st
 
+from _worlds import three_cage_world  # tests/ is on sys.path (tests/conftest.py)
 from aquachat.guidance.rrt import RRTStarParams
 from aquachat.mission.executor import MissionConfig, MissionResult, run_mission
 from aquachat.mission.faults import parse_fault
@@ -25,22 +26,8 @@ from aquachat.world import Scenario, builtin_scenario
 
 
 def tiny_world() -> Scenario:
-    return Scenario.model_validate({
-        "id": "tiny-three-cages",
-        "cages": [
-            {"id": "cage_1", "x": 0.0, "y": 0.0, "net_bottom": -2.5},
-            {"id": "cage_2", "x": 12.0, "y": 0.0, "net_bottom": -2.5},
-            {"id": "cage_3", "x": 6.0, "y": 10.0, "net_bottom": -2.5},
-        ],
-        "docking_stations": [
-            {"id": "docking_station_1", "x": 6.0, "y": 4.0},
-            {"id": "docking_station_2", "x": 6.0, "y": -7.0},
-        ],
-        "rovs": [
-            {"id": "ROV1", "position": [-6.0, 0.0, -1.0], "battery": 100},
-            {"id": "ROV2", "position": [18.0, 0.0, -1.0], "battery": 100},
-        ],
-    })
+    """The three-cage, two-ROV world of these tests."""
+    return three_cage_world(2)
 
 
 def assert_replans_valid(result: MissionResult) -> None:
