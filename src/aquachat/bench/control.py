@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -612,20 +612,8 @@ def run_realistic_bench(
         "simulated_s": helix.duration if duration is None else float(duration),
         "model_error_fraction": fraction,
         "net_buoyancy_error_fraction_of_weight": fraction * NET_BUOYANCY_SCALE,
-        "water": {
-            "surface_velocity_mps": list(water.velocity),
-            "profile": water.profile,
-            "seabed_depth_m": water.seabed_depth_m,
-            "gust_std_mps": water.gust_std,
-            "gust_time_constant_s": water.gust_time_constant,
-        },
-        "sensors": {
-            "position_fix": asdict(suite.position) if suite.position else None,
-            "dvl": asdict(suite.dvl) if suite.dvl else None,
-            "depth": asdict(suite.depth) if suite.depth else None,
-            "attitude": asdict(suite.attitude) if suite.attitude else None,
-            "esc": suite.esc,
-        },
+        "water": water.to_dict(),
+        "sensors": suite.to_dict(),
         "controller": "nominal model, navigation EKF estimate (never the true state)",
         "tilt_limit_rad": tilt_limit,
         "control": {k: (list(v) if isinstance(v, tuple) else v) for k, v in

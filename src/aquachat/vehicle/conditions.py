@@ -167,29 +167,12 @@ class RealisticConditions:
 
     def summary(self) -> dict[str, object]:
         """JSON-ready description (``summary.json``'s ``conditions``)."""
-        from dataclasses import asdict
-
-        w = self.water
-        s = self.sensors
         return {
             "kind": "realistic",
             "model_error_fraction": self.model_error,
             "tilt_limit_rad": self.tilt_limit,
-            "water": {
-                "surface_velocity_mps": list(w.velocity),
-                "speed_mps": w.speed,
-                "profile": w.profile,
-                "seabed_depth_m": w.seabed_depth_m,
-                "gust_std_mps": w.gust_std,
-                "gust_time_constant_s": w.gust_time_constant,
-            },
-            "sensors": {
-                "position_fix": asdict(s.position) if s.position else None,
-                "dvl": asdict(s.dvl) if s.dvl else None,
-                "depth": asdict(s.depth) if s.depth else None,
-                "attitude": asdict(s.attitude) if s.attitude else None,
-                "esc": s.esc,
-            },
+            "water": self.water.to_dict(with_speed=True),
+            "sensors": self.sensors.to_dict(),
             "transit_speed_mps": self.transit_speed,
             "tilt_priority": self.tilt_priority,
             "roll_righting": {"stiffness_nm_per_rad": self.roll_stiffness,

@@ -104,6 +104,16 @@ class WaterCurrent:
         """|surface current|, m/s."""
         return float(np.linalg.norm(self.velocity))
 
+    def to_dict(self, *, with_speed: bool = False) -> dict[str, object]:
+        """The current as plain data for run and benchmark records (m/s, m, s); with
+        ``with_speed`` also the surface speed ``speed_mps``."""
+        out: dict[str, object] = {"surface_velocity_mps": list(self.velocity)}
+        if with_speed:
+            out["speed_mps"] = self.speed
+        out.update(profile=self.profile, seabed_depth_m=self.seabed_depth_m,
+                   gust_std_mps=self.gust_std, gust_time_constant_s=self.gust_time_constant)
+        return out
+
     def profile_factor(self, depth: NDArray[np.float64] | float) -> NDArray[np.float64]:
         """Fraction of the surface current at ``depth`` (m, positive down), elementwise."""
         d = np.clip(np.asarray(depth, dtype=float), 0.0, self.seabed_depth_m)

@@ -36,7 +36,7 @@ ESC telemetry is not a navigation sensor; what a scenario declares (:data:`ESC_T
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from typing import Literal
 
 import numpy as np
@@ -202,6 +202,17 @@ class SensorSuite:
             raise ValueError(f"SensorSuite.esc = {self.esc!r} is not one of {ESC_TELEMETRY}")
         if self.attitude is None:
             raise ValueError("SensorSuite.attitude is required (no navigation without heading)")
+
+    def to_dict(self) -> dict[str, object]:
+        """The suite as plain data (each sensor's fields, None where not fitted; ``esc``),
+        for run and benchmark records."""
+        return {
+            "position_fix": asdict(self.position) if self.position else None,
+            "dvl": asdict(self.dvl) if self.dvl else None,
+            "depth": asdict(self.depth) if self.depth else None,
+            "attitude": asdict(self.attitude) if self.attitude else None,
+            "esc": self.esc,
+        }
 
 
 def realistic_suite() -> SensorSuite:
