@@ -55,7 +55,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from aquachat.planning.exact.instances import random_instance
+from aquachat.planning.exact.instances import benchmark_worlds
 from aquachat.planning.exact.objective import ObjectiveModel, objective_model
 from aquachat.planning.exact.planner import ExactResult, _assemble, memory_plan, plan_exact
 from aquachat.planning.exact.problem import Problem, RovSpec
@@ -114,14 +114,8 @@ def benchmark_instances(seeds: Sequence[int] = (0, 1, 2), large_seed: int = 2026
     """The comparison's instances: random 3 x 6 x 2 and 2 x 7 x 2 worlds for each seed, the
     10 x 50 x 4 world of ``bench_planner.py`` (``large_seed``) and the paper's worlds."""
     out = []
-    for seed in seeds:
-        for nr, nc, ns in ((3, 6, 2), (2, 7, 2)):
-            sc = random_instance(np.random.default_rng(seed), nr, nc, ns)
-            out.append(FleetInstance(f"{nr}x{nc}x{ns} seed {seed}", sc,
-                                     MissionIntent.inspect_all(sc)))
-    if large:
-        sc = random_instance(np.random.default_rng(large_seed), 10, 50, 4)
-        out.append(FleetInstance(f"10x50x4 seed {large_seed}", sc,
+    for (nr, nc, ns), seed, sc in benchmark_worlds(seeds, large_seed if large else None):
+        out.append(FleetInstance(f"{nr}x{nc}x{ns} seed {seed}", sc,
                                  MissionIntent.inspect_all(sc)))
     if paper:
         for sid in PAPER_WORLDS:

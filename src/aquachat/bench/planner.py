@@ -13,10 +13,8 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numpy as np
-
 from aquachat.planning.exact import plan_exact
-from aquachat.planning.exact.instances import random_instance
+from aquachat.planning.exact.instances import benchmark_worlds
 from aquachat.planning.exact.objective import DEFAULT_OBJECTIVE
 from aquachat.planning.intent import MissionIntent
 from aquachat.world.models import Scenario
@@ -43,14 +41,8 @@ def planner_instances(seeds: int = 3, large: bool = True, large_seed: int = 2026
         for cid, case in PLANNING_CASES.items():
             sc = case.scenario()
             out.append(PlannerInstance(cid, sc, case.intent(sc)))
-    for seed in range(seeds):
-        for nr, nc, ns in ((3, 6, 2), (2, 7, 2)):
-            sc = random_instance(np.random.default_rng(seed), nr, nc, ns)
-            out.append(PlannerInstance(f"random-{nr}x{nc}x{ns}-s{seed}", sc,
-                                       MissionIntent.inspect_all(sc)))
-    if large:
-        sc = random_instance(np.random.default_rng(large_seed), 10, 50, 4)
-        out.append(PlannerInstance(f"random-10x50x4-s{large_seed}", sc,
+    for (nr, nc, ns), seed, sc in benchmark_worlds(range(seeds), large_seed if large else None):
+        out.append(PlannerInstance(f"random-{nr}x{nc}x{ns}-s{seed}", sc,
                                    MissionIntent.inspect_all(sc)))
     return out
 

@@ -15,12 +15,19 @@ lanes between the cages (never inside a net's inflated volume).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 import numpy as np
 
 from aquachat.world.models import DEFAULT_NET_DIAMETER_M, NET_CLEARANCE_M, Scenario
 
-__all__ = ["random_instance", "scale_instance"]
+__all__ = ["BENCHMARK_LARGE_SIZE", "BENCHMARK_SMALL_SIZES", "benchmark_worlds", "random_instance",
+           "scale_instance"]
+
+#: (ROVs, cages, stations) of the benchmarks' small random worlds (exact mode proves them).
+BENCHMARK_SMALL_SIZES: tuple[tuple[int, int, int], ...] = ((3, 6, 2), (2, 7, 2))
+#: (ROVs, cages, stations) of the benchmarks' large random world (the heuristic mode's).
+BENCHMARK_LARGE_SIZE: tuple[int, int, int] = (10, 50, 4)
 
 
 def _start_outside_nets(rng: np.random.Generator, centres: np.ndarray,
@@ -168,3 +175,21 @@ def _check_sizes(n_rovs: int, n_cages: int, n_stations: int,
     lo, hi = battery_range
     if not 0.0 <= lo <= hi <= 100.0:
         raise ValueError(f"battery_range = {battery_range!r}: must satisfy 0 <= lo <= hi <= 100")
+
+
+def benchmark_worlds(seeds: Iterable[int], large_seed: int | None = None
+                     ) -> list[tuple[tuple[int, int, int], int, Scenario]]:
+    """The random worlds the planner benchmarks share (``bench planner``, the fleet-solver
+    comparison): for each seed the :data:`BENCHMARK_SMALL_SIZES` worlds, then, unless
+    ``large_seed`` is None, the :data:`BENCHMARK_LARGE_SIZE` world of that seed.
+
+    Returns
+    -------
+    list of ((rovs, cages, stations), seed, Scenario)
+    """
+    out = [(size, int(seed), random_instance(np.random.default_rng(seed), *size))
+           for seed in seeds for size in BENCHMARK_SMALL_SIZES]
+    if large_seed is not None:
+        out.append((BENCHMARK_LARGE_SIZE, int(large_seed),
+                    random_instance(np.random.default_rng(large_seed), *BENCHMARK_LARGE_SIZE)))
+    return out
