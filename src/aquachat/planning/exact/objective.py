@@ -54,12 +54,14 @@ from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.thrusters import thruster_power
 
 __all__ = [
+    "DEFAULT_MAKESPAN_TOLERANCE_S",
     "DEFAULT_OBJECTIVE",
     "HOTEL_LOAD_W",
     "OBJECTIVES",
     "ObjectiveModel",
     "ObjectiveName",
     "TimingModel",
+    "makespan_tolerance",
     "objective_model",
 ]
 
@@ -71,6 +73,18 @@ OBJECTIVES: tuple[str, ...] = ("distance", "makespan", "energy")
 #: mission's completion time (issue 14). The paper's figures are distances: the code that
 #: reproduces them passes ``objective="distance"``.
 DEFAULT_OBJECTIVE: ObjectiveName = "makespan"
+#: Makespan tolerance (s) of the makespan objective when none is given: among the
+#: fewest-docking plans whose makespan is within it of the least, the exact mode returns the one
+#: of least total travel. Absolute, in seconds, because it is a statement about the timing
+#: model's resolution, which does not grow with the mission: the model counts ``v / a`` = 5 s
+#: of acceleration per leg (at the executor's 0.5 m/s and 0.1 m/s^2), exact for legs of
+#: ``v^2 / a`` = 2.5 m or more and up to those 5 s pessimistic below; it leaves out the turn in
+#: place before each leg (up to ``pi / turn_rate`` = 10.5 s). Two modelled makespans within
+#: one leg's acceleration time are not told apart by the flight, so the default trades at most
+#: 5 s of modelled mission time (0.1-0.2 % of the paper worlds' 2400-4800 s) for less travel:
+#: ``farm-w7`` 3489.75 s and 210.95 m instead of 3489.52 s and 232.46 m. Larger tolerances are
+#: a choice of the operator (``--makespan-tolerance``).
+DEFAULT_MAKESPAN_TOLERANCE_S: float = 5.0
 #: Hotel load (W): the value of :data:`aquachat.mission.battery.HOTEL_LOAD_W` (planning may not
 #: import the mission package; a test checks they agree).
 HOTEL_LOAD_W: float = 25.0
@@ -230,6 +244,39 @@ class ObjectiveModel:
         v = t.cruise_speed
         move_s = distance_lb / v + P.n_cages * v / t.accel
         return (self.move_w * move_s + self.helix_w * helix) / 3600.0
+
+
+def makespan_tolerance(value: float | None, objective: str) -> float:
+    """The makespan tolerance (s) :func:`~aquachat.planning.exact.plan_exact` applies.
+
+    Parameters
+    ----------
+    value : float or None
+        The tolerance asked for (s); None: :data:`DEFAULT_MAKESPAN_TOLERANCE_S` for the
+        makespan objective, 0 for the others.
+    objective : str
+        The objective.
+
+    Returns
+    -------
+    float
+        The tolerance (s): 0 for the distance and energy objectives.
+
+    Raises
+    ------
+    ValueError
+        ``value`` is not a finite number >= 0 s (bools refused), or is > 0 for another
+        objective than the makespan (the message names the field, the value and the limit).
+    """
+    if value is None:
+        return DEFAULT_MAKESPAN_TOLERANCE_S if objective == "makespan" else 0.0
+    if (isinstance(value, bool) or not isinstance(value, int | float)
+            or not math.isfinite(value) or value < 0):
+        raise ValueError(f"makespan_tolerance_s = {value!r}: must be a finite number >= 0 s")
+    if value > 0 and objective != "makespan":
+        raise ValueError(f"makespan_tolerance_s = {value!r}: applies to the makespan objective "
+                         f"only, not {objective!r}")
+    return float(value)
 
 
 def objective_model(P: Problem, name: str = "distance",

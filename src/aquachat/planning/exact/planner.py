@@ -42,6 +42,7 @@ from aquachat.planning.exact.objective import (
     OBJECTIVES,
     ObjectiveModel,
     TimingModel,
+    makespan_tolerance,
     objective_model,
 )
 from aquachat.planning.exact.problem import (
@@ -165,6 +166,17 @@ class ExactResult:
         Mission completion time of the plan in the objective's timing model (s).
     energy_wh : float
         Fleet energy of the plan in the objective's energy model (Wh).
+    makespan_tolerance_s : float
+        The makespan tolerance the plan was chosen with (s): 0 unless the exact mode minimised
+        the makespan with one. Then the plan is the least-travel one among the fewest-docking
+        plans of makespan at most :attr:`least_makespan_s` + the tolerance, and
+        :attr:`optimal` means both are proven: ``least_makespan_s`` is the least makespan
+        (its bound, :attr:`objective_lower_bound`, meets it) and no plan within the tolerance
+        travels less (:attr:`objective_gap` is the plan's makespan above that bound,
+        tolerance included).
+    least_makespan_s : float
+        With a tolerance: the least makespan the exact search found (s, its own leg lengths);
+        nan without one.
     """
 
     plan: Plan
@@ -192,6 +204,8 @@ class ExactResult:
     makespan_s: float = math.nan
     energy_wh: float = math.nan
     standoff_m: float = DEFAULT_STANDOFF_M
+    makespan_tolerance_s: float = 0.0
+    least_makespan_s: float = math.nan
 
     @property
     def optimal_at(self) -> dict[str, float]:
@@ -392,6 +406,9 @@ class _Budget:
     objective: ObjectiveModel | None = None
     objective_lower: float = math.nan
     model: ObjectiveModel | None = None
+    makespan_tolerance_s: float = 0.0  # asked for (s); applied by the exact search only
+    least_makespan_s: float = math.nan
+    tolerance_proven: bool | None = None  # None: no tolerance applied
 
     def stop(self, by: str, phase: str) -> None:
         """Record the first budget stop."""
@@ -411,7 +428,7 @@ def _solve(P: Problem, clock: Clock,
     t0 = time.perf_counter()
     obj = budget.objective
     if _ordered_sequence_count(P) <= EXACT_MAX_SEQUENCES:
-        search = ExactSearch(P, clock, obj)
+        search = ExactSearch(P, clock, obj, budget.makespan_tolerance_s)
         try:
             got = search.run()
         except TooLarge:
@@ -422,6 +439,9 @@ def _solve(P: Problem, clock: Clock,
         if search.timed_out:
             budget.stop("time limit", "exact search")
         if got is not None:
+            if search.makespan_tolerance_s > 0:
+                budget.least_makespan_s = search.least_value
+                budget.tolerance_proven = search.tolerance_proven(_OPT_RTOL)
             if search.objective is not None:
                 budget.objective_lower = got[1]
                 return got[0], search.distance_lower, "exact", nodes
@@ -433,7 +453,8 @@ def _solve(P: Problem, clock: Clock,
                 + "; ".join(P.describe_rov(rv) for rv in P.rovs))
     t0 = time.perf_counter()  # the route-based bound (issue 14) first, within its own share
     cap = clock.at_share(BOUND_SHARE)
-    trip_lower = colgen_trip_bound(P, check=lambda: clock.now() > cap).bound
+    trips = colgen_trip_bound(P, check=lambda: clock.now() > cap)
+    trip_lower = trips.bound
     budget.timed("lower bound", t0)
     t0 = time.perf_counter()
     rest = clock.rest()  # the heuristic's shares are of the time the bound left
@@ -543,12 +564,18 @@ def _assemble(P: Problem, routes: list[SolvedRoute], lower: float, method: str, 
             obj_lower = model.fleet_bound(P, lower)
         optimal = (method == "exact" and P.count_mode
                    and value - obj_lower <= _OPT_RTOL * value)
+        if budget.tolerance_proven is not None:  # least makespan, then least travel within tol
+            optimal = method == "exact" and P.count_mode and budget.tolerance_proven
     obj_gap = 0.0 if value <= 0 else max(0.0, (value - obj_lower) / value)
     if model.name != "distance":
         state = (f"proven {nominal_optimality(P.standoff_m)}" if optimal else
                  f"lower bound {obj_lower:.3f} {model.unit}, gap {100 * obj_gap:.3g} %")
         explanation += (f" Objective {model.name} (after the fewest dockings): "
                         f"{value:.3f} {model.unit}, {state}.")
+        if budget.tolerance_proven is not None:
+            explanation += (f" Least travel among the plans within the makespan tolerance "
+                            f"{budget.makespan_tolerance_s:g} s of the least makespan "
+                            f"{budget.least_makespan_s:.3f} s.")
     return ExactResult(
         plan=Plan(rov_plans),
         total_distance_m=total,
@@ -575,6 +602,9 @@ def _assemble(P: Problem, routes: list[SolvedRoute], lower: float, method: str, 
         makespan_s=values["makespan"],
         energy_wh=values["energy"],
         standoff_m=P.standoff_m,
+        makespan_tolerance_s=(budget.makespan_tolerance_s
+                              if budget.tolerance_proven is not None else 0.0),
+        least_makespan_s=budget.least_makespan_s,
     )
 
 
@@ -600,7 +630,8 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
                memory_limit_mb: float = DEFAULT_MEMORY_LIMIT_MB,
                clock: Callable[[], float] = time.perf_counter,
                objective: str = DEFAULT_OBJECTIVE,
-               timing: TimingModel | None = None) -> ExactResult:
+               timing: TimingModel | None = None,
+               makespan_tolerance_s: float | None = None) -> ExactResult:
     """The valid plan of least mission completion time (default; or another ``objective``)
     for a world and a mission intent, among the plans with the fewest dockings.
 
@@ -639,6 +670,14 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
         Speeds, helix and recharge times, powers of the makespan and energy objectives
         (default: :class:`~aquachat.planning.exact.objective.TimingModel`, the executor's
         defaults).
+    makespan_tolerance_s : float, optional
+        Makespan objective: among the fewest-docking plans whose makespan is at most the
+        least one + this tolerance (s, >= 0), the exact mode returns the one of least total
+        travel (ties to the sooner); ``optimal`` then means the least makespan and the least
+        travel within the tolerance are both proven (:attr:`ExactResult.makespan_tolerance_s`).
+        None: :data:`~aquachat.planning.exact.objective.DEFAULT_MAKESPAN_TOLERANCE_S` (5 s);
+        0: the least makespan alone (ties to the smaller travel). The heuristic and scale
+        modes do not apply it. Refused when > 0 with another objective.
 
     Returns
     -------
@@ -651,8 +690,9 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
     PlanningBudgetExceeded
         Even the scale mode would need more memory than ``memory_limit_mb``.
     ValueError
-        ``time_limit_s`` or ``memory_limit_mb`` is not a positive finite number, or
-        ``objective`` is unknown.
+        ``time_limit_s`` or ``memory_limit_mb`` is not a positive finite number,
+        ``objective`` is unknown, or ``makespan_tolerance_s`` is not a finite number >= 0 (or
+        is > 0 with another objective than the makespan).
     """
     if not (isinstance(time_limit_s, int | float) and math.isfinite(time_limit_s)
             and time_limit_s > 0):
@@ -663,6 +703,7 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
             f"memory_limit_mb = {memory_limit_mb!r}: must be a finite number > 0 MiB")
     if objective not in OBJECTIVES:
         raise ValueError(f"objective = {objective!r}: must be one of {', '.join(OBJECTIVES)}")
+    tolerance_s = makespan_tolerance(makespan_tolerance_s, objective)
     clk = Clock(float(time_limit_s), clock)
     if intent is None:
         intent = MissionIntent.inspect_all(scenario)
@@ -674,6 +715,7 @@ def plan_exact(scenario: Scenario, intent: MissionIntent | None = None, *,
     budget = _Budget(mem)
     budget.model = objective_model(P, objective, timing)
     budget.objective = budget.model if objective != "distance" else None
+    budget.makespan_tolerance_s = tolerance_s
     if sizes[0] <= DENSE_MAX_CAGES:
         mem = memory_plan(*sizes, memory_limit_mb, _ordered_sequence_count(P))
         budget.memory = mem

@@ -8,6 +8,18 @@ the sum of these bounds; for each ROV part the discrete routes are refined in in
 of their bound until the bound of the next one reaches the best refined length. The lower
 bound returned is the least, over all discrete solutions, of their certified bound (refined)
 or their leg bound (pruned or cut off by the time limit).
+
+Makespan tolerance (:data:`~aquachat.planning.exact.objective.DEFAULT_MAKESPAN_TOLERANCE_S`).
+With the makespan objective and a tolerance ``tol > 0`` s the search runs twice over the same
+tables and solved parts: first the least makespan ``T1`` (with its bound), then the least
+total distance among the work splits whose makespan is at most ``T1 + tol`` -- the same
+branch-and-bound loop with the cap as a prune (:class:`Cap`): a split whose makespan bound
+exceeds the cap holds no admissible plan and is dropped, bound included; a split whose solved
+routes exceed it is not a candidate but keeps its distance bound (its certified routes may be
+shorter). Per part the least-distance route is also the least-makespan one
+(:mod:`~aquachat.planning.exact.objective`), so the cap loses no admissible plan. The least
+makespan's plan is the incumbent of the second search, so a time limit there still returns a
+plan within the cap.
 """
 
 from __future__ import annotations
@@ -15,13 +27,15 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 
 from aquachat.planning.exact.objective import ObjectiveModel
 from aquachat.planning.exact.patterns import enumerate_patterns, sequence_bounds
 from aquachat.planning.exact.problem import Problem
 from aquachat.planning.exact.routes import INF_ROUTE, SolvedRoute, empty_route, refine_stops
 
-__all__ = ["CHECK_EVERY", "MAX_SPLITS", "TIE_RTOL", "Clock", "ExactSearch", "TooLarge"]
+__all__ = ["CHECK_EVERY", "MAX_SPLITS", "TIE_RTOL", "Cap", "Clock", "ExactSearch", "TooLarge",
+           "within_cap"]
 
 #: Most work splits the exact mode enumerates before giving up (:class:`TooLarge`).
 MAX_SPLITS = 200_000
@@ -36,6 +50,38 @@ _Split = tuple[tuple[frozenset[int], int], ...]  # per ROV: (cage subset, final 
 _PartLower = Callable[[int, frozenset[int], int, float], float]
 #: ``(split, routes) -> (value, tie-break)``.
 _Score = Callable[[_Split, list[SolvedRoute]], tuple[float, float]]
+
+
+def within_cap(value: float, limit: float) -> bool:
+    """True when ``value`` is at most ``limit`` up to :data:`TIE_RTOL` relative (the float
+    noise within which two values count as equal): a plan exactly at the limit is admitted,
+    one above it by more than the noise is not."""
+    return value <= limit + TIE_RTOL * abs(limit)
+
+
+@dataclass(frozen=True)
+class Cap:
+    """A constraint on a second measure of a work split: admissible when the measure is at
+    most :attr:`limit` (:func:`within_cap`); the makespan tolerance's
+    ``makespan <= T1 + tol``.
+
+    Attributes
+    ----------
+    limit : float
+        The cap (the measure's unit; s for the makespan).
+    part_lower : callable
+        ``(rov index, subset, final station, certified distance bound m) -> bound`` of the
+        measure of one part.
+    combine : callable
+        The split's measure bound from its parts' bounds (max for the makespan).
+    value : callable
+        ``(split, routes) -> measure`` of a solved split.
+    """
+
+    limit: float
+    part_lower: _PartLower
+    combine: Callable[[list[float]], float]
+    value: Callable[[_Split, list[SolvedRoute]], float]
 
 
 class TooLarge(Exception):
@@ -100,14 +146,35 @@ class ExactSearch:
     distance_lower : float
         With another objective: a lower bound (m) of the total travel of any plan with the
         least dockings (the least sum of the parts' leg bounds over the work splits).
+    makespan_tolerance_s : float
+        Makespan tolerance (s) applied by :meth:`run`: 0 unless the objective is the makespan
+        and a tolerance > 0 was given.
+    least_value : float
+        With a tolerance: ``T1``, the least makespan (s) the first search found (its plan's
+        value; inf before :meth:`run` or without a tolerance).
+    least_lower : float
+        With a tolerance: the first search's lower bound (s) of the least makespan.
+    capped_distance : float
+        With a tolerance: total distance (m) of the returned plan (the least found among
+        plans of makespan <= ``least_value + makespan_tolerance_s``).
+    capped_distance_lower : float
+        With a tolerance: a lower bound (m) of the total distance of the fewest-docking
+        plans whose makespan is at most ``least_value + makespan_tolerance_s``.
     """
 
-    def __init__(self, P: Problem, clock: Clock, objective: ObjectiveModel | None = None):
+    def __init__(self, P: Problem, clock: Clock, objective: ObjectiveModel | None = None,
+                 makespan_tolerance_s: float = 0.0):
         self.P = P
         self.clock = clock
         self.objective = (objective if objective is not None and objective.name != "distance"
                           else None)
+        uses_tol = self.objective is not None and self.objective.name == "makespan"
+        self.makespan_tolerance_s = float(makespan_tolerance_s) if uses_tol else 0.0
         self.distance_lower = math.inf
+        self.least_value = math.inf
+        self.least_lower = math.inf
+        self.capped_distance = math.inf
+        self.capped_distance_lower = math.inf
         self.nodes = 0
         self.seqs: list[dict[frozenset[int], list[tuple[tuple[int, ...], list[float]]]]] = []
         self.table: list[dict[frozenset[int], list[float]]] = []
@@ -253,7 +320,10 @@ class ExactSearch:
         (1e-9 relative) to the smaller longest route. Makespan or energy: the splits in order
         of their objective bound; per part the least-distance route (the least value for its
         shape, :mod:`~aquachat.planning.exact.objective`); ties in value to the smaller total
-        distance. Both by :meth:`_branch_and_bound`."""
+        distance. Both by :meth:`_branch_and_bound`. With a :attr:`makespan_tolerance_s`
+        > 0, then the least total distance among the splits of makespan at most the least
+        found plus the tolerance (:meth:`least_distance_within`); the bound returned stays
+        the bound of the least makespan."""
         self.build_tables()
         combos = self.combos()
         obj = self.objective
@@ -261,13 +331,98 @@ class ExactSearch:
             return self._branch_and_bound(combos, _distance_part_lower, _add_up,
                                           _distance_score)
         self.distance_lower = min(
-            (math.fsum(self.table[ri][sub][f] for ri, (sub, f) in enumerate(ch))
-             for _, ch in combos), default=math.inf)
-        return self._branch_and_bound(combos, self._objective_part_lower, obj.aggregate,
-                                      self._objective_score)
+            (self._split_distance_bound(ch) for _, ch in combos), default=math.inf)
+        got = self._branch_and_bound(combos, self._objective_part_lower, obj.aggregate,
+                                     self._objective_score)
+        if got is None or self.makespan_tolerance_s <= 0:
+            return got
+        routes, lower = got
+        self.least_value = self._makespan_of(tuple(self._split_of(routes)), routes)
+        self.least_lower = lower
+        capped = self.least_distance_within(combos, routes,
+                                            self.least_value + self.makespan_tolerance_s)
+        return capped, lower
+
+    def tolerance_proven(self, rtol: float) -> bool:
+        """With a tolerance, after :meth:`run`: True when both searches closed within ``rtol``
+        relative (the least makespan's bound meets ``least_value``, and the capped distance
+        bound meets ``capped_distance``) and no limit cut them short."""
+        if not (self.complete and math.isfinite(self.least_value)):
+            return False
+        closed_t = self.least_value - self.least_lower <= rtol * self.least_value
+        closed_d = (self.capped_distance - self.capped_distance_lower
+                    <= rtol * self.capped_distance)
+        return bool(closed_t and closed_d)
+
+    def least_distance_within(self, combos: list[tuple[float, _Split]],
+                              incumbent: list[SolvedRoute], limit_s: float
+                              ) -> list[SolvedRoute]:
+        """Routes of the least total distance (m) among the work splits whose makespan is at
+        most ``limit_s`` (:func:`within_cap`), ties to the smaller makespan.
+
+        Parameters
+        ----------
+        combos : list of (makespan bound s, split)
+            The splits of the first search (:meth:`combos`); those whose bound exceeds the
+            cap are dropped before solving anything.
+        incumbent : list of SolvedRoute
+            A plan within the cap (the least makespan's): what is returned when no split
+            beats it (or the time limit stops the search first).
+        limit_s : float
+            The cap (s).
+
+        Returns
+        -------
+        list of SolvedRoute
+            Sets :attr:`capped_distance` and :attr:`capped_distance_lower`.
+        """
+        candidates = [(self._split_distance_bound(ch), ch) for mk, ch in combos
+                      if within_cap(mk, limit_s)]
+        candidates.sort(key=lambda x: x[0])
+        cap = Cap(limit_s, self._objective_part_lower, self._objective_aggregate,
+                  self._makespan_of)
+        inc_score = (math.fsum(rt.length for rt in incumbent),
+                     self._makespan_of(tuple(self._split_of(incumbent)), incumbent))
+        got = self._branch_and_bound(candidates, _distance_part_lower, _add_up,
+                                     self._capped_distance_score, cap=cap,
+                                     incumbent=(incumbent, inc_score))
+        assert got is not None  # the incumbent is within the cap
+        routes, lower = got
+        self.capped_distance = math.fsum(rt.length for rt in routes)
+        self.capped_distance_lower = min(lower, self.capped_distance)
+        return routes
+
+    def _split_of(self, routes: list[SolvedRoute]) -> list[tuple[frozenset[int], int]]:
+        """Per ROV (cage subset, final station) of solved routes (an ROV that stays: its
+        start station, -1 when it has none)."""
+        out = []
+        for ri, rt in enumerate(routes):
+            sub = frozenset(st.cage for st in rt.stops if st.cage is not None)
+            f = rt.final if rt.final is not None else self.P.rovs[ri].at_station
+            out.append((sub, -1 if f is None else f))
+        return out
+
+    def _split_distance_bound(self, choice: _Split) -> float:
+        """The split's distance bound (m): the sum of its parts' table bounds."""
+        return math.fsum(self.table[ri][sub][f] for ri, (sub, f) in enumerate(choice))
+
+    def _objective_aggregate(self, values: list[float]) -> float:
+        assert self.objective is not None
+        return self.objective.aggregate(values)
+
+    def _makespan_of(self, choice: _Split, parts: list[SolvedRoute]) -> float:
+        """The split's value under :attr:`objective` (s for the makespan)."""
+        return self._objective_score(choice, parts)[0]
+
+    def _capped_distance_score(self, choice: _Split,
+                               parts: list[SolvedRoute]) -> tuple[float, float]:
+        """(total distance m, makespan s) of a feasible split: ties to the sooner plan."""
+        return math.fsum(p.length for p in parts), self._makespan_of(choice, parts)
 
     def _branch_and_bound(self, combos: list[tuple[float, _Split]], part_lower: _PartLower,
-                          combine: Callable[[list[float]], float], score: _Score
+                          combine: Callable[[list[float]], float], score: _Score,
+                          cap: Cap | None = None,
+                          incumbent: tuple[list[SolvedRoute], tuple[float, float]] | None = None
                           ) -> tuple[list[SolvedRoute], float] | None:
         """The one branch-and-bound loop over the sorted work splits ``combos``.
 
@@ -283,6 +438,12 @@ class ExactSearch:
         score : callable
             ``(split, routes) -> (value, tie-break)`` of a feasible split; the least value
             wins, a tie within 1e-9 relative goes to the smaller tie-break.
+        cap : Cap, optional
+            A constraint on a second measure: a split whose measure bound exceeds it is
+            dropped (its bound too: it holds no admissible plan), a solved split whose routes
+            exceed it is no candidate (its bound stays).
+        incumbent : (routes, (value, tie-break)), optional
+            An admissible plan to start from (returned unless a split beats it).
 
         Returns
         -------
@@ -293,6 +454,8 @@ class ExactSearch:
         """
         best: list[SolvedRoute] | None = None
         best_val, best_tie = math.inf, math.inf
+        if incumbent is not None:
+            best, (best_val, best_tie) = incumbent
         lower = math.inf
         for bound, choice in combos:
             if bound > best_val * (1 + TIE_RTOL) + 1e-12:
@@ -304,13 +467,20 @@ class ExactSearch:
                 break
             parts: list[SolvedRoute] = []
             part_lbs: list[float] = []
+            cap_lbs: list[float] = []
             for ri, (subset, f) in enumerate(choice):
                 rt, plb = self.solve_part(ri, subset, f)
                 part_lbs.append(part_lower(ri, subset, f, plb))
+                if cap is not None:
+                    cap_lbs.append(cap.part_lower(ri, subset, f, plb))
                 if rt is not None:
                     parts.append(rt)
+            if cap is not None and not within_cap(cap.combine(cap_lbs), cap.limit):
+                continue  # no plan of this split is admissible
             lower = min(lower, combine(part_lbs))
             if len(parts) < len(choice):  # some part has no valid route
+                continue
+            if cap is not None and not within_cap(cap.value(choice, parts), cap.limit):
                 continue
             val, tie = score(choice, parts)
             if val < best_val * (1 - TIE_RTOL) or (val <= best_val * (1 + TIE_RTOL)
