@@ -275,6 +275,7 @@ def plan(
     time_limit_s: float = 10.0,
     memory_limit_mb: float | None = None,
     objective: str | None = None,
+    makespan_tolerance_s: float | None = None,
     **options: Any,
 ) -> PlanResult:
     """Turn an instruction into a validated plan.
@@ -307,6 +308,13 @@ def plan(
         for ``approach="exact"`` only (:class:`InputError`, ``param="objective"``, for them
         with another approach or for an unknown objective). ``result.exact.optimal`` means
         optimal at the nominal standoff (``result.exact.optimal_at``).
+    makespan_tolerance_s : float, optional
+        Makespan objective, exact approach: among the plans whose makespan is within this many
+        seconds (>= 0) of the least, the one of least total travel (None: the planner's
+        default, :data:`~aquachat.planning.exact.objective.DEFAULT_MAKESPAN_TOLERANCE_S` =
+        5 s; 0: the least makespan alone). :class:`InputError`, ``param=
+        "makespan_tolerance_s"``, for a negative or non-finite value, or a value > 0 with
+        another objective or approach.
     **options
         Passed to the approach (e.g. ``intent=`` to plan a given intent).
 
@@ -344,6 +352,10 @@ def plan(
         elif objective != "distance":
             raise InputError(f"objective: applies to the exact approach only, not "
                              f"{approach!r}", param="objective")
+    if makespan_tolerance_s is not None:
+        _check_makespan_tolerance(makespan_tolerance_s, objective, approach)
+        if approach == "exact":
+            options["makespan_tolerance_s"] = makespan_tolerance_s
     if llm is not None:
         from aquachat.llm import make_client
 
@@ -364,6 +376,22 @@ def plan(
         raise InternalError(str(err), err.report) from err
     except ApproachError as err:
         raise InputError(str(err), param="approach") from err
+
+
+def _check_makespan_tolerance(value: object, objective: str | None, approach: str) -> None:
+    """:class:`InputError` (``param="makespan_tolerance_s"``) unless ``value`` is a finite
+    number >= 0 s that applies: 0, or > 0 with the makespan objective of the exact approach."""
+    from aquachat.planning.exact.objective import DEFAULT_OBJECTIVE, makespan_tolerance
+
+    try:
+        makespan_tolerance(value, objective if objective is not None  # type: ignore[arg-type]
+                           else DEFAULT_OBJECTIVE)
+    except ValueError as err:
+        text = str(err).replace("makespan_tolerance_s = ", "value ", 1)
+        raise InputError(f"makespan_tolerance_s: {text}", param="makespan_tolerance_s") from err
+    if approach != "exact" and value != 0:
+        raise InputError(f"makespan_tolerance_s: value {value!r}: applies to the exact "
+                         f"approach only, not {approach!r}", param="makespan_tolerance_s")
 
 
 def validate(

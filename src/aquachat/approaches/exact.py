@@ -24,6 +24,7 @@ def plan_with_exact(
     memory_limit_mb: float | None = None,
     objective: str = DEFAULT_OBJECTIVE,
     timing: TimingModel | None = None,
+    makespan_tolerance_s: float | None = None,
 ) -> PlanResult:
     """Read the instruction with the rule-based interpreter, plan it exactly, validate it.
 
@@ -44,6 +45,9 @@ def plan_with_exact(
         paper's measure).
     timing : TimingModel, optional
         Timing model of the makespan and energy objectives (default: the executor's defaults).
+    makespan_tolerance_s : float, optional
+        Makespan objective: least travel among the plans within this many seconds of the
+        least makespan (None: the planner's default, 5 s; :func:`plan_exact`).
 
     Returns
     -------
@@ -67,7 +71,7 @@ def plan_with_exact(
         intent, notes, read_by = read.intent, tuple(read.notes), "interpreter"
     memory = {} if memory_limit_mb is None else {"memory_limit_mb": memory_limit_mb}
     exact = plan_exact(scenario, intent, time_limit_s=time_limit_s, objective=objective,
-                       timing=timing, **memory)
+                       timing=timing, makespan_tolerance_s=makespan_tolerance_s, **memory)
     report = validate_plan(exact.plan, scenario, intent)
     if not report.valid:
         raise PlannerInternalError(

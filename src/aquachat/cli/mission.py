@@ -40,7 +40,7 @@ from aquachat.cli.llm import (
     print_approach_summary,
     replanner_client,
 )
-from aquachat.cli.plan import ObjectiveOpt, objective_line
+from aquachat.cli.plan import MakespanToleranceOpt, ObjectiveOpt, objective_line
 
 if TYPE_CHECKING:
     from aquachat.api import MissionRun
@@ -283,6 +283,7 @@ def mission_cmd(
     ] = 10.0,
     config_file: ConfigOpt = None,
     objective: ObjectiveOpt = None,
+    makespan_tolerance: MakespanToleranceOpt = None,
     approach: ApproachOpt = "exact",
     llm: LLMOpt = None,
     transcript: TranscriptOpt = None,
@@ -319,7 +320,7 @@ def mission_cmd(
 
             options["timing"] = TimingModel.from_settings(settings.mission)
         planned = api.plan(instruction, world, time_limit_s=time_limit, objective=objective,
-                           **options)
+                           makespan_tolerance_s=makespan_tolerance, **options)
     if not planned.valid:
         if planned.plan is not None and planned.report is not None:
             print_plan(planned.plan, planned.report)

@@ -31,8 +31,8 @@ if TYPE_CHECKING:
     from aquachat.planning.plan import Plan
     from aquachat.planning.validator import ValidationReport
 
-__all__ = ["TABLE_MAX_ACTIONS", "ObjectiveOpt", "objective_line", "plan_cmd", "register",
-           "validate_cmd"]
+__all__ = ["TABLE_MAX_ACTIONS", "MakespanToleranceOpt", "ObjectiveOpt", "objective_line",
+           "plan_cmd", "register", "validate_cmd"]
 
 #: Most plan actions printed as tables; a larger plan is summarised one line per ROV (the full
 #: plan with --json or --out): rich needs about 2 ms per table row.
@@ -47,6 +47,12 @@ ObjectiveOpt = Annotated[
                              "fewest dockings: makespan (mission completion time of the "
                              "executor's timing model; the default), distance (total travel, "
                              "the paper's measure) or energy (fleet Wh).", show_default=False)
+]
+MakespanToleranceOpt = Annotated[
+    float | None, typer.Option("--makespan-tolerance", help="Makespan objective (s, >= 0; "
+                               "default 5): the exact planner returns the plan of least total "
+                               "travel among those within this many seconds of the least "
+                               "makespan; 0: the least makespan alone.", show_default=False)
 ]
 MemoryLimitOpt = Annotated[
     float | None, typer.Option("--memory-limit-mb", min=1.0, help="Planner memory budget "
@@ -70,6 +76,7 @@ def plan_cmd(
     time_limit: TimeLimitOpt = 10.0,
     memory_limit_mb: MemoryLimitOpt = None,
     objective: ObjectiveOpt = None,
+    makespan_tolerance: MakespanToleranceOpt = None,
     approach: ApproachOpt = "exact",
     llm: LLMOpt = None,
     transcript: TranscriptOpt = None,
@@ -91,7 +98,8 @@ def plan_cmd(
     with api_errors():
         world = api.load_scenario(scenario)
         result = api.plan(instruction, world, time_limit_s=time_limit,
-                          memory_limit_mb=memory_limit_mb, objective=objective, **options)
+                          memory_limit_mb=memory_limit_mb, objective=objective,
+                          makespan_tolerance_s=makespan_tolerance, **options)
     if not result.valid:
         if result.plan is not None and result.report is not None:
             print_plan(result.plan, result.report)
@@ -145,10 +153,17 @@ def plan_cmd(
 
 def objective_line(exact: ExactResult) -> str:
     """``"2429.41 s (lower bound 2429.41 s, proven optimal at the nominal standoff 3.0 m)"``:
-    the objective's value, bound and state (gap when not proven)."""
+    the objective's value, bound and state (gap when not proven); a plan the makespan
+    tolerance chose over the least makespan says so: ``"3489.75 s (least 3489.52 s + tolerance
+    5 s: least travel within it; lower bound 3489.52 s, proven ...)"``."""
     state = (f"proven {exact.optimality}" if exact.optimal
              else f"gap {100 * exact.objective_gap:.2f} %")
-    return (f"{exact.objective_value:.2f} {exact.objective_unit} (lower bound "
+    within = ""
+    over = exact.objective_value - exact.objective_lower_bound
+    if exact.makespan_tolerance_s > 0 and over > 1e-6 * exact.objective_value:
+        within = (f"least {exact.least_makespan_s:.2f} s + tolerance "
+                  f"{exact.makespan_tolerance_s:g} s: least travel within it; ")
+    return (f"{exact.objective_value:.2f} {exact.objective_unit} ({within}lower bound "
             f"{exact.objective_lower_bound:.2f} {exact.objective_unit}, {state})")
 
 
