@@ -57,7 +57,7 @@ from aquachat.mission.detection import _detector_kernel
 from aquachat.mission.separation import _separation_kernel
 from aquachat.mission.sequencing import TurnInPlace
 from aquachat.mission.telemetry import Telemetry, _telemetry_kernel
-from aquachat.vehicle.allocation import _kernel as _allocation_kernel
+from aquachat.vehicle.allocation import _kernel_into as _allocation_kernel
 from aquachat.vehicle.kernels import pid_kernel, rk4_batch
 from aquachat.vehicle.sim import TrackingTask, _achieved, _ref_to_ned
 from aquachat.vehicle.thruster_config import N_THRUSTERS
@@ -361,14 +361,15 @@ def _make_control_all(stamp: int) -> Any:
     @njit(cache=True)
     def control_all(t, dt, mode, eta, nu, progs, offsets, ref, integ, sat, gains, pv, vc,
                     amat, sw, lo, hi, tables, nulls, kdim, kmat, scale, degraded, cmd, dem,
-                    ach):  # pragma: no cover - compiled
-        """One control step of every vehicle (layouts in :class:`BatchedControl`); returns the
+                    ach, work):  # pragma: no cover - compiled
+        """One control step of every vehicle (layouts in :class:`BatchedControl`; ``work``
+        its :attr:`~BatchedControl.work` buffers: nothing allocated per step); returns the
         index of a vehicle whose allocation failed (its status in ``ach[i, 0]``), else -1."""
         if stamp == -1:
             return -2
         n = eta.shape[0]
-        pos = np.empty(3)
-        vel = np.empty(3)
+        x, rows, p, flags, pos, vel = work
+        max_iter = 60 + 10 * lo.shape[1]
         for i in range(n):
             m = mode[i]
             if m == MODE_PYTHON:
@@ -384,9 +385,8 @@ def _make_control_all(stamp: int) -> Any:
                 _ref_to_ned(pos, vel, yaw, rate, ref[i])
             pid_kernel(eta[i], nu[i], ref[i], integ[i], gains[i], pv[i], vc[i], dt, sat[i],
                        dem[i])
-            nb = np.ascontiguousarray(nulls[i, :, :kdim[i]])
-            x, status, _ = _allocation_kernel(amat[i], sw[i], dem[i], lo[i], hi[i], tables[i],
-                                              nb, 60 + 10 * lo.shape[1])
+            status, _ = _allocation_kernel(amat[i], sw[i], dem[i], lo[i], hi[i], tables[i],
+                                           nulls[i, :, :kdim[i]], max_iter, x, rows, p, flags)
             if status != 0:
                 ach[i, 0] = status
                 return i
@@ -456,13 +456,13 @@ def _make_control_step(stamp: int) -> Any:
     @njit(cache=True)
     def control_step(t, dt, mode, eta, nu, progs, offsets, ref, integ, sat, gains, pv, vc,
                      amat, sw, lo, hi, tables, nulls, kdim, kmat, scale, degraded, cmd, dem,
-                     ach):  # pragma: no cover - compiled
+                     ach, work):  # pragma: no cover - compiled
         """One control step of every vehicle: :func:`_control_all` (the executor's step)."""
         if stamp == -1:
             return -2
         return _control_all(t, dt, mode, eta, nu, progs, offsets, ref, integ, sat, gains, pv,
                             vc, amat, sw, lo, hi, tables, nulls, kdim, kmat, scale, degraded,
-                            cmd, dem, ach)
+                            cmd, dem, ach, work)
 
     return control_step
 
@@ -497,7 +497,7 @@ def _make_fleet_steps(stamp: int) -> Any:
         if stamp == -1:
             return k0, -1, time, -1
         (mode, eta, nu, progs, offsets, ref, integ, sat, gains, pv, vc, amat, sw, lo, hi,
-         tables, nulls, kdim, kmat, scale, degraded, cmd, dem, ach) = control
+         tables, nulls, kdim, kmat, scale, degraded, cmd, dem, ach, work) = control
         (lanes, thrust, prev_cmd, true_health, pk, reads_command, report_rpm, fstate, istate,
          params, new, wd, cur, rpm, zeros, snap_f, snap_i, flags) = detection
         pairs, limit, sep_state = separation
@@ -516,7 +516,7 @@ def _make_fleet_steps(stamp: int) -> Any:
                     return k, STAGE_SEPARATED, time, -1
                 bad = _control_all(t, dt, mode, eta, nu, progs, offsets, ref, integ, sat, gains,
                                    pv, vc, amat, sw, lo, hi, tables, nulls, kdim, kmat, scale,
-                                   degraded, cmd, dem, ach)
+                                   degraded, cmd, dem, ach, work)
                 if bad >= 0:
                     return k, STAGE_CONTROL, time, bad
                 if k % rec_every == 0:
@@ -600,6 +600,10 @@ class BatchedControl:
         self.offsets = np.zeros(n)
         self.progs = np.zeros((n, 1))
         self.mode = np.full(n, MODE_PYTHON, dtype=np.int64)
+        self.work = (np.zeros(N_THRUSTERS), np.zeros((2, 6)), np.zeros(N_THRUSTERS),
+                     np.zeros((3, N_THRUSTERS), dtype=np.bool_), np.zeros(3), np.zeros(3))
+        """Work buffers of :func:`control_step` (allocation ``u``, its rows, step and flags;
+        the reference's position and velocity), so a control step allocates nothing."""
         self._can = [self._batchable(task) for task in self.tasks]
         self._traj: list[Any] = [None] * n
         self._alloc: list[Any] = [None] * n
@@ -707,7 +711,8 @@ class BatchedControl:
         """The control arguments of :func:`fleet_steps` (after :meth:`refresh`)."""
         return (self.mode, eta, nu, self.progs, self.offsets, self.ref, self.integ, self.sat,
                 self.gains, self.pv, self.vc, self.amat, self.sw, self.lo, self.hi,
-                self.tables, self.nulls, self.kdim, self.kmat, scale, degraded, cmd, dem, ach)
+                self.tables, self.nulls, self.kdim, self.kmat, scale, degraded, cmd, dem, ach,
+                self.work)
 
     def step(self, t: float, parked: NDArray[np.bool_], eta: NDArray[np.float64],
              nu: NDArray[np.float64], cmd: NDArray[np.float64], dem: NDArray[np.float64],
@@ -719,7 +724,7 @@ class BatchedControl:
         bad = control_step(t, self.dt, self.mode, eta, nu, self.progs, self.offsets, self.ref,
                            self.integ, self.sat, self.gains, self.pv, self.vc, self.amat,
                            self.sw, self.lo, self.hi, self.tables, self.nulls, self.kdim,
-                           self.kmat, scale, degraded, cmd, dem, ach)
+                           self.kmat, scale, degraded, cmd, dem, ach, self.work)
         if bad >= 0:
             self.raise_failed(bad, dem)
         tasks = self.tasks

@@ -190,19 +190,54 @@ def _kernel(
     N: FloatArray,
     max_iter: int,
 ) -> tuple[FloatArray, int, int]:  # pragma: no cover - compiled
+    """Bounded least squares with the least-norm tie-break (module docstring) of ``A u = sw
+    tau`` in ``[lo, hi]``: ``(u (m,), status, iterations)``; status 0 solved, 1 or 2 an
+    iteration cap reached (stage 1, 2), 3 ``tau`` not finite (iterations: its index).
+    :func:`_kernel_into` with fresh work arrays."""
     n, m = A.shape
-    b = np.empty(n)
+    x = np.empty(m)
+    status, iters = _kernel_into(A, sw, tau, lo, hi, table, N, max_iter, x, np.empty((2, n)),
+                                 np.empty(m), np.empty((3, m), dtype=np.bool_))
+    return x, status, iters
+
+
+@njit(cache=True)
+def _kernel_into(
+    A: FloatArray,
+    sw: FloatArray,
+    tau: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    table: FloatArray,
+    N: FloatArray,
+    max_iter: int,
+    x: FloatArray,
+    rows: FloatArray,
+    p: FloatArray,
+    flags: NDArray[np.bool_],
+) -> tuple[int, int]:  # pragma: no cover - compiled
+    """:func:`_kernel` writing ``u`` into ``x`` (m,), N, with caller-owned work arrays (no
+    allocation on the tabled, one-dimensional null-space path of every control step):
+    ``rows`` (>= 2, n) float, ``p`` (m,) float, ``flags`` (3, m) bool. Returns ``(status,
+    iterations)``."""
+    n, m = A.shape
+    b = rows[0]
+    r = rows[1]
+    free = flags[0]
+    upper = flags[1]
+    live = flags[2]
     for k in range(n):
         if not math.isfinite(tau[k]):
-            return np.full(m, np.nan), 3, k  # status 3: tau[k] not finite
+            for i in range(m):
+                x[i] = np.nan
+            return 3, k  # status 3: tau[k] not finite
         b[k] = sw[k] * tau[k]
     use_table = table.shape[0] > 0
-    x = np.empty(m)
-    free = np.zeros(m, dtype=np.bool_)
-    upper = np.zeros(m, dtype=np.bool_)
-    live = np.zeros(m, dtype=np.bool_)
     xmax = 0.0
     for i in range(m):
+        free[i] = False
+        upper[i] = False
+        live[i] = False
         if hi[i] > lo[i]:
             live[i] = True
             free[i] = True
@@ -221,8 +256,6 @@ def _kernel(
     bnorm = math.sqrt(bnorm)
     gtol = 1e-11 * anorm * (bnorm + anorm * xmax * math.sqrt(m)) + 1e-300
 
-    r = np.empty(n)
-    p = np.zeros(m)
     status = 1
     iters = 0
     for it in range(max_iter):
@@ -451,7 +484,7 @@ def _kernel(
         elif hi[i] - v <= snap:
             v = hi[i]
         x[i] = v
-    return x, status, iters
+    return status, iters
 
 
 _EMPTY_TABLE = np.zeros((0, 1, 1))

@@ -187,43 +187,64 @@ def dyn_row_water(eta, nu, tau, pv, vc, eta_dot, nu_dot):  # pragma: no cover - 
 def _dyn_core(eta, nu, tau, pv, vcx, vcy, vcz, eta_dot, nu_dot):  # pragma: no cover - compiled
     """The body of :func:`dyn_row_water` with the water velocity as three scalars (NED, m/s),
     inlined into both wrappers: in :func:`dyn_row` (zeros) the moving-water branch folds away,
-    so still water runs the arithmetic and speed of the still-water model."""
-    phi = eta[3]
-    th = eta[4]
-    psi = eta[5]
+    so still water runs the arithmetic and speed of the still-water model. The arithmetic is
+    :func:`_dyn_scalars` (the caller's arrays read into scalars, its outputs written back)."""
+    ed0, ed1, ed2, ed3, ed4, ed5, nd0, nd1, nd2, nd3, nd4, nd5 = _dyn_scalars(
+        eta[3], eta[4], eta[5], nu[0], nu[1], nu[2], nu[3], nu[4], nu[5],
+        tau[0], tau[1], tau[2], tau[3], tau[4], tau[5], pv, vcx, vcy, vcz)
+    eta_dot[0] = ed0
+    eta_dot[1] = ed1
+    eta_dot[2] = ed2
+    eta_dot[3] = ed3
+    eta_dot[4] = ed4
+    eta_dot[5] = ed5
+    nu_dot[0] = nd0
+    nu_dot[1] = nd1
+    nu_dot[2] = nd2
+    nu_dot[3] = nd3
+    nu_dot[4] = nd4
+    nu_dot[5] = nd5
+
+
+@njit(cache=True, inline="always")
+def _mass_row(pv, o, u, v, w, p, q, r):  # pragma: no cover - compiled
+    """``sum_j pv[o + j] x_j`` for ``x = [u, v, w, p, q, r]``, summed from 0.0 in index order
+    (one row of a packed 6 x 6 matrix times a velocity)."""
+    return (0.0 + pv[o] * u + pv[o + 1] * v + pv[o + 2] * w + pv[o + 3] * p + pv[o + 4] * q
+            + pv[o + 5] * r)
+
+
+@njit(cache=True, inline="always")
+def _dyn_scalars(phi, th, psi, u, v, w, p, q, r, t0, t1, t2, t3, t4, t5, pv, vcx, vcy, vcz):
+    # pragma: no cover - compiled
+    """The arithmetic of the one dynamics function (:func:`dyn_row_water`) on scalars: roll,
+    pitch, yaw (rad), body velocity ``u, v, w`` (m/s), ``p, q, r`` (rad/s), force ``t0 .. t5``
+    (N, N m), water velocity ``vcx, vcy, vcz`` (NED, m/s); returns ``(eta_dot (6), nu_dot
+    (6))`` as twelve floats (m/s, rad/s, m/s^2, rad/s^2).
+
+    Scalars in and out keep the state of :func:`rk4_batch`'s stages in registers (no array
+    views per call); the array wrappers :func:`dyn_row`, :func:`dyn_row_water` run exactly this.
+    """
     cphi = math.cos(phi)
     sphi = math.sin(phi)
     cth = math.cos(th)
     sth = math.sin(th)
-    u = nu[0]
-    v = nu[1]
-    w = nu[2]
-    p = nu[3]
-    q = nu[4]
-    r = nu[5]
     # kinematics: R = Rz Ry Rx
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_entries(phi, th, psi)
-    eta_dot[0] = r00 * u + r01 * v + r02 * w
-    eta_dot[1] = r10 * u + r11 * v + r12 * w
-    eta_dot[2] = r20 * u + r21 * v + r22 * w
+    ed0 = r00 * u + r01 * v + r02 * w
+    ed1 = r10 * u + r11 * v + r12 * w
+    ed2 = r20 * u + r21 * v + r22 * w
     tth = sth / cth
-    eta_dot[3] = p + sphi * tth * q + cphi * tth * r
-    eta_dot[4] = cphi * q - sphi * r
-    eta_dot[5] = (sphi * q + cphi * r) / cth
+    ed3 = p + sphi * tth * q + cphi * tth * r
+    ed4 = cphi * q - sphi * r
+    ed5 = (sphi * q + cphi * r) / cth
     # a = M11 nu1 + M12 nu2 ; b = M21 nu1 + M22 nu2 (M at pv[36:72], row-major)
-    a0 = 0.0
-    a1 = 0.0
-    a2 = 0.0
-    b0 = 0.0
-    b1 = 0.0
-    b2 = 0.0
-    for j in range(6):
-        a0 += pv[36 + 0 * 6 + j] * nu[j]
-        a1 += pv[36 + 1 * 6 + j] * nu[j]
-        a2 += pv[36 + 2 * 6 + j] * nu[j]
-        b0 += pv[36 + 3 * 6 + j] * nu[j]
-        b1 += pv[36 + 4 * 6 + j] * nu[j]
-        b2 += pv[36 + 5 * 6 + j] * nu[j]
+    a0 = _mass_row(pv, 36, u, v, w, p, q, r)
+    a1 = _mass_row(pv, 42, u, v, w, p, q, r)
+    a2 = _mass_row(pv, 48, u, v, w, p, q, r)
+    b0 = _mass_row(pv, 54, u, v, w, p, q, r)
+    b1 = _mass_row(pv, 60, u, v, w, p, q, r)
+    b2 = _mass_row(pv, 66, u, v, w, p, q, r)
     # C nu = [nu2 x a ; nu1 x a + nu2 x b]
     c0 = q * a2 - r * a1
     c1 = r * a0 - p * a2
@@ -270,21 +291,27 @@ def _dyn_core(eta, nu, tau, pv, vcx, vcy, vcz, eta_dot, nu_dot):  # pragma: no c
     g3 = -((yg * fgz - zg * fgy) + (yb * fbz - zb * fby))
     g4 = -((zg * fgx - xg * fgz) + (zb * fbx - xb * fbz))
     g5 = -((xg * fgy - yg * fgx) + (xb * fby - yb * fbx))
-    rhs0 = tau[0] - c0 + (pv[72] + pv[78] * abs(du)) * du - g0
-    rhs1 = tau[1] - c1 + (pv[73] + pv[79] * abs(dv)) * dv - g1
-    rhs2 = tau[2] - c2 + (pv[74] + pv[80] * abs(dw)) * dw - g2
-    rhs3 = tau[3] - c3 + (pv[75] + pv[81] * abs(p)) * p - g3
-    rhs4 = tau[4] - c4 + (pv[76] + pv[82] * abs(q)) * q - g4
-    rhs5 = tau[5] - c5 + (pv[77] + pv[83] * abs(r)) * r - g5
-    for i in range(6):
-        nu_dot[i] = (
-            pv[i * 6 + 0] * rhs0
-            + pv[i * 6 + 1] * rhs1
-            + pv[i * 6 + 2] * rhs2
-            + pv[i * 6 + 3] * rhs3
-            + pv[i * 6 + 4] * rhs4
-            + pv[i * 6 + 5] * rhs5
-        )
+    rhs0 = t0 - c0 + (pv[72] + pv[78] * abs(du)) * du - g0
+    rhs1 = t1 - c1 + (pv[73] + pv[79] * abs(dv)) * dv - g1
+    rhs2 = t2 - c2 + (pv[74] + pv[80] * abs(dw)) * dw - g2
+    rhs3 = t3 - c3 + (pv[75] + pv[81] * abs(p)) * p - g3
+    rhs4 = t4 - c4 + (pv[76] + pv[82] * abs(q)) * q - g4
+    rhs5 = t5 - c5 + (pv[77] + pv[83] * abs(r)) * r - g5
+    # nu_dot = M^-1 rhs (M^-1 at pv[0:36], row-major)
+    return (ed0, ed1, ed2, ed3, ed4, ed5,
+            _minv_row(pv, 0, rhs0, rhs1, rhs2, rhs3, rhs4, rhs5),
+            _minv_row(pv, 6, rhs0, rhs1, rhs2, rhs3, rhs4, rhs5),
+            _minv_row(pv, 12, rhs0, rhs1, rhs2, rhs3, rhs4, rhs5),
+            _minv_row(pv, 18, rhs0, rhs1, rhs2, rhs3, rhs4, rhs5),
+            _minv_row(pv, 24, rhs0, rhs1, rhs2, rhs3, rhs4, rhs5),
+            _minv_row(pv, 30, rhs0, rhs1, rhs2, rhs3, rhs4, rhs5))
+
+
+@njit(cache=True, inline="always")
+def _minv_row(pv, o, x0, x1, x2, x3, x4, x5):  # pragma: no cover - compiled
+    """``sum_j pv[o + j] x_j`` in index order (no leading 0.0: one row of ``M^-1 rhs``)."""
+    return (pv[o] * x0 + pv[o + 1] * x1 + pv[o + 2] * x2 + pv[o + 3] * x3 + pv[o + 4] * x4
+            + pv[o + 5] * x5)
 
 
 @njit(cache=True)
@@ -299,25 +326,39 @@ def dyn_batch(eta, nu, tau, pv, vc, eta_dot, nu_dot):  # pragma: no cover - comp
         dyn_row_water(eta[i], nu[i], tau[i], pv, vc[i], eta_dot[i], nu_dot[i])
 
 
-@njit(cache=True)
-def _plant_deriv(eta, nu, thr, thr_cmd, tau_d, vc, kmat, tconst, pv, d_eta, d_nu, d_thr, tau):
+@njit(cache=True, inline="always")
+def _plant_deriv(i, x, thr_cmd, tau_d, kmat, tconst, pv, vcx, vcy, vcz, tau, ks, stage):
     # pragma: no cover - compiled
-    """Right-hand side of the plant (rigid body + first-order thruster lag), one vehicle.
+    """Right-hand side of vehicle ``i``'s plant (rigid body + first-order thruster lag) at the
+    stage state ``x`` (18,) ``= [eta (m, rad), nu (m/s, rad/s), thrust (N)]``, into row
+    ``stage`` of ``ks`` (4, 18).
 
-    ``tau = tau_d + K thr`` (N, N m; written into the scratch row ``tau``), ``d_thr = (thr_cmd -
-    thr) / tconst`` (N/s), and :func:`dyn_row_water` (water velocity ``vc`` (3,), NED, m/s) for
-    ``d_eta``, ``d_nu``. Shapes: ``kmat`` (6, 6), every other array (6,).
+    ``tau = tau_d + K thr`` (N, N m; written into the scratch ``tau`` (6,)), ``d_thr = (thr_cmd -
+    thr) / tconst`` (N/s), and :func:`_dyn_scalars` (the one dynamics function; water velocity
+    ``vcx, vcy, vcz``, NED, m/s) for ``d_eta``, ``d_nu``. ``thr_cmd``, ``tau_d`` (n, 6),
+    ``kmat`` (n, 6, 6) as in :func:`rk4_batch`.
     """
-    for i in range(6):
-        acc = tau_d[i]
+    for a in range(6):
+        acc = tau_d[i, a]
         for j in range(6):
-            acc += kmat[i, j] * thr[j]
-        tau[i] = acc
-        d_thr[i] = (thr_cmd[i] - thr[i]) / tconst[i]
-    if vc[0] == 0.0 and vc[1] == 0.0 and vc[2] == 0.0:
-        dyn_row(eta, nu, tau, pv, d_eta, d_nu)  # still water: the compiled fast path
-    else:
-        dyn_row_water(eta, nu, tau, pv, vc, d_eta, d_nu)
+            acc += kmat[i, a, j] * x[12 + j]
+        tau[a] = acc
+        ks[stage, 12 + a] = (thr_cmd[i, a] - x[12 + a]) / tconst[a]
+    ed0, ed1, ed2, ed3, ed4, ed5, nd0, nd1, nd2, nd3, nd4, nd5 = _dyn_scalars(
+        x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11],
+        tau[0], tau[1], tau[2], tau[3], tau[4], tau[5], pv, vcx, vcy, vcz)
+    ks[stage, 0] = ed0
+    ks[stage, 1] = ed1
+    ks[stage, 2] = ed2
+    ks[stage, 3] = ed3
+    ks[stage, 4] = ed4
+    ks[stage, 5] = ed5
+    ks[stage, 6] = nd0
+    ks[stage, 7] = nd1
+    ks[stage, 8] = nd2
+    ks[stage, 9] = nd3
+    ks[stage, 10] = nd4
+    ks[stage, 11] = nd5
 
 
 @njit(cache=True)
@@ -364,68 +405,37 @@ def rk4_batch(
     """
     n = eta.shape[0]
     h = dt / nsub
-    ws = np.empty((16, 6))  # one allocation: RK4 stages and scratch
-    k_eta = ws[0:4]
-    k_nu = ws[4:8]
-    k_thr = ws[8:12]
-    e1 = ws[12]
-    n1 = ws[13]
-    t1 = ws[14]
-    tau = ws[15]
+    ws = np.empty((7, 18))  # one allocation: RK4 stages (4), state, stage state, force
+    ks = ws[0:4]
+    st = ws[4]
+    x = ws[5]
+    tau = ws[6]
     bad = 0
     for i in range(n):
         status[i] = STATUS_OK
         for j in range(6):
             thr_cmd[i, j] = min(max(thr_cmd[i, j], lo[i, j]), hi[i, j])
+        vcx = vc[i, 0]
+        vcy = vc[i, 1]
+        vcz = vc[i, 2]
+        for j in range(6):  # the state [eta, nu, thr] as one row
+            st[j] = eta[i, j]
+            st[6 + j] = nu[i, j]
+            st[12 + j] = thr[i, j]
         for _s in range(nsub):
-            _plant_deriv(
-                eta[i],
-                nu[i],
-                thr[i],
-                thr_cmd[i],
-                tau_d[i],
-                vc[i],
-                kmat[i],
-                tconst,
-                pv,
-                k_eta[0],
-                k_nu[0],
-                k_thr[0],
-                tau,
-            )
+            _plant_deriv(i, st, thr_cmd, tau_d, kmat, tconst, pv, vcx, vcy, vcz, tau, ks, 0)
             for stage in range(1, 4):
                 c = 0.5 * h if stage < 3 else h
-                for j in range(6):
-                    e1[j] = eta[i, j] + c * k_eta[stage - 1, j]
-                    n1[j] = nu[i, j] + c * k_nu[stage - 1, j]
-                    t1[j] = thr[i, j] + c * k_thr[stage - 1, j]
-                _plant_deriv(
-                    e1,
-                    n1,
-                    t1,
-                    thr_cmd[i],
-                    tau_d[i],
-                    vc[i],
-                    kmat[i],
-                    tconst,
-                    pv,
-                    k_eta[stage],
-                    k_nu[stage],
-                    k_thr[stage],
-                    tau,
-                )
-            for j in range(6):
-                eta[i, j] += (
-                    h / 6.0 * (k_eta[0, j] + 2.0 * k_eta[1, j] + 2.0 * k_eta[2, j] + k_eta[3, j])
-                )
-                nu[i, j] += (
-                    h / 6.0 * (k_nu[0, j] + 2.0 * k_nu[1, j] + 2.0 * k_nu[2, j] + k_nu[3, j])
-                )
-                thr[i, j] += (
-                    h / 6.0 * (k_thr[0, j] + 2.0 * k_thr[1, j] + 2.0 * k_thr[2, j] + k_thr[3, j])
-                )
+                for j in range(18):
+                    x[j] = st[j] + c * ks[stage - 1, j]
+                _plant_deriv(i, x, thr_cmd, tau_d, kmat, tconst, pv, vcx, vcy, vcz, tau, ks,
+                             stage)
+            for j in range(18):
+                st[j] += h / 6.0 * (ks[0, j] + 2.0 * ks[1, j] + 2.0 * ks[2, j] + ks[3, j])
         for j in range(6):  # the lag never leaves the bounds; a failed thruster is exactly 0
-            thr[i, j] = min(max(thr[i, j], lo[i, j]), hi[i, j])
+            eta[i, j] = st[j]
+            nu[i, j] = st[6 + j]
+            thr[i, j] = min(max(st[12 + j], lo[i, j]), hi[i, j])
         # wrap yaw, check divergence
         eta[i, 5] = (eta[i, 5] + math.pi) % (2.0 * math.pi) - math.pi
         ok = True
@@ -480,58 +490,72 @@ def pid_kernel(eta, nu, ref, integ, g, pv, vc, dt, sat, tau):  # pragma: no cove
     tau : ndarray, shape (6,)
         Output: demanded generalised force ``[X, Y, Z, 0, 0, N]`` in the body frame, N / N m.
     """
-    # ref: [x, y, z, vx, vy, vz, psi, psi_dot] in NED
+    # ref: [x, y, z, vx, vy, vz, psi, psi_dot] in NED; no arrays allocated (scalars only)
     phi = eta[3]
     th = eta[4]
     psi = eta[5]
-    e = np.empty(4)
-    for k in range(3):
-        e[k] = ref[k] - eta[k]
-    e[3] = (ref[6] - psi + math.pi) % (2.0 * math.pi) - math.pi
-    vd_w = np.empty(4)
-    for k in range(4):
-        if not sat[k]:
-            integ[k] = _clip(integ[k] + e[k] * dt, g[8 + k])
-        ff = ref[3 + k] if k < 3 else ref[7]
-        vd_w[k] = ff + g[k] * e[k] + g[4 + k] * integ[k]
+    vd0 = _position_axis(0, ref[0] - eta[0], ref[3], integ, g, sat, dt)
+    vd1 = _position_axis(1, ref[1] - eta[1], ref[4], integ, g, sat, dt)
+    vd2 = _position_axis(2, ref[2] - eta[2], ref[5], integ, g, sat, dt)
+    vd3 = _position_axis(3, (ref[6] - psi + math.pi) % (2.0 * math.pi) - math.pi, ref[7], integ,
+                         g, sat, dt)
     # speed limits
-    hs = math.hypot(vd_w[0], vd_w[1])
+    hs = math.hypot(vd0, vd1)
     if hs > g[28]:
-        vd_w[0] *= g[28] / hs
-        vd_w[1] *= g[28] / hs
-    vd_w[2] = _clip(vd_w[2], g[29])
-    vd_w[3] = _clip(vd_w[3], g[30])
+        vd0 *= g[28] / hs
+        vd1 *= g[28] / hs
+    vd2 = _clip(vd2, g[29])
+    vd3 = _clip(vd3, g[30])
     cphi = math.cos(phi)
     sphi = math.sin(phi)
     cth = math.cos(th)
-    # R^T v (R = Rz Ry Rx)
+    # R^T v (R = Rz Ry Rx): the desired body velocity [nud0, nud1, nud2, 0, 0, nud5]
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_entries(phi, th, psi)
-    nud = np.zeros(6)
-    nud[0] = r00 * vd_w[0] + r10 * vd_w[1] + r20 * vd_w[2]
-    nud[1] = r01 * vd_w[0] + r11 * vd_w[1] + r21 * vd_w[2]
-    nud[2] = r02 * vd_w[0] + r12 * vd_w[1] + r22 * vd_w[2]
-    nud[5] = (vd_w[3] * cth - sphi * nu[4]) / cphi
-    idx = (0, 1, 2, 5)
-    for k in range(6):
-        tau[k] = 0.0
+    nud0 = r00 * vd0 + r10 * vd1 + r20 * vd2
+    nud1 = r01 * vd0 + r11 * vd1 + r21 * vd2
+    nud2 = r02 * vd0 + r12 * vd1 + r22 * vd2
+    nud5 = (vd3 * cth - sphi * nu[4]) / cphi
+    ff0 = 0.0
+    ff1 = 0.0
+    ff2 = 0.0
+    ff5 = 0.0
     if g[31] > 0.5:
-        zero = np.zeros(6)
-        ed = np.empty(6)
-        nd = np.empty(6)
-        if vc[0] == 0.0 and vc[1] == 0.0 and vc[2] == 0.0:
-            dyn_row(eta, nud, zero, pv, ed, nd)
-        else:
-            dyn_row_water(eta, nud, zero, pv, vc, ed, nd)
-        # tau_ff = -M nd  (M at pv[36:72])
-        for a in range(4):
-            i = idx[a]
-            acc = 0.0
-            for j in range(6):
-                acc -= pv[36 + i * 6 + j] * nd[j]
-            tau[i] = acc
-    for a in range(4):
-        i = idx[a]
-        ev = nud[i] - nu[i]
-        if not sat[a]:
-            integ[4 + a] = _clip(integ[4 + a] + ev * dt, g[20 + a])
-        tau[i] += g[24 + a] * (g[12 + a] * ev + g[16 + a] * integ[4 + a])
+        # tau_ff = -M nd (M at pv[36:72]), nd the model's acceleration at nud without force
+        _e0, _e1, _e2, _e3, _e4, _e5, nd0, nd1, nd2, nd3, nd4, nd5 = _dyn_scalars(
+            phi, th, psi, nud0, nud1, nud2, 0.0, 0.0, nud5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, pv,
+            vc[0], vc[1], vc[2])
+        ff0 = _minus_mass_row(pv, 36, nd0, nd1, nd2, nd3, nd4, nd5)
+        ff1 = _minus_mass_row(pv, 42, nd0, nd1, nd2, nd3, nd4, nd5)
+        ff2 = _minus_mass_row(pv, 48, nd0, nd1, nd2, nd3, nd4, nd5)
+        ff5 = _minus_mass_row(pv, 66, nd0, nd1, nd2, nd3, nd4, nd5)
+    tau[0] = ff0 + _velocity_axis(0, nud0 - nu[0], integ, g, sat, dt)
+    tau[1] = ff1 + _velocity_axis(1, nud1 - nu[1], integ, g, sat, dt)
+    tau[2] = ff2 + _velocity_axis(2, nud2 - nu[2], integ, g, sat, dt)
+    tau[3] = 0.0
+    tau[4] = 0.0
+    tau[5] = ff5 + _velocity_axis(3, nud5 - nu[5], integ, g, sat, dt)
+
+
+@njit(cache=True, inline="always")
+def _position_axis(k, e, ff, integ, g, sat, dt):  # pragma: no cover - compiled
+    """Position loop of axis ``k`` (x, y, z, yaw): error ``e`` (m, rad), feed-forward ``ff``
+    (m/s, rad/s); updates ``integ[k]`` unless ``sat[k]``; the desired rate (m/s, rad/s)."""
+    if not sat[k]:
+        integ[k] = _clip(integ[k] + e * dt, g[8 + k])
+    return ff + g[k] * e + g[4 + k] * integ[k]
+
+
+@njit(cache=True, inline="always")
+def _velocity_axis(a, ev, integ, g, sat, dt):  # pragma: no cover - compiled
+    """Velocity loop of axis ``a`` (u, v, w, r): error ``ev`` (m/s, rad/s); updates
+    ``integ[4 + a]`` unless ``sat[a]``; the force (N) or moment (N m) it demands."""
+    if not sat[a]:
+        integ[4 + a] = _clip(integ[4 + a] + ev * dt, g[20 + a])
+    return g[24 + a] * (g[12 + a] * ev + g[16 + a] * integ[4 + a])
+
+
+@njit(cache=True, inline="always")
+def _minus_mass_row(pv, o, x0, x1, x2, x3, x4, x5):  # pragma: no cover - compiled
+    """``0.0 - sum_j pv[o + j] x_j``, subtracted term by term in index order (N, N m)."""
+    return (0.0 - pv[o] * x0 - pv[o + 1] * x1 - pv[o + 2] * x2 - pv[o + 3] * x3
+            - pv[o + 4] * x4 - pv[o + 5] * x5)
