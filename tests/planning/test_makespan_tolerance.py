@@ -261,3 +261,48 @@ def test_api_and_cli_pass_the_tolerance() -> None:
     got = runner.invoke(app, ["plan", "Inspect all fish nets", "--makespan-tolerance", "-2"])
     assert got.exit_code == 2, got.output
     assert "makespan_tolerance_s: value -2.0: must be a finite number >= 0 s" in got.output
+
+
+# ---------------------------------------------------------------------------- RULES §4
+def _final_station_choices(sc, intent: MissionIntent, tolerance_s: float):
+    """The plan's makespan cap and, for every assignment of the final stations to the plan's
+    own cage subsets, (makespan s, travel m) of its best routes."""
+    P = Problem(sc, intent)
+    P.densify(lambda: None)
+    search = ExactSearch(P, Clock(600.0), objective_model(P, "makespan"), tolerance_s)
+    got = search.run()
+    assert got is not None and search.tolerance_proven(1e-6)
+    split = search._split_of(got[0])
+    out = []
+    for finals in itertools.permutations(range(P.n_stations), len(P.rovs)):
+        choice = tuple((sub, f) for (sub, _), f in zip(split, finals, strict=True))
+        parts = [search.solve_part(ri, sub, f)[0] for ri, (sub, f) in enumerate(choice)]
+        if all(p is not None for p in parts):
+            out.append((search._makespan_of(choice, parts), _length(parts)))
+    return search.least_value + tolerance_s, search.capped_distance, out
+
+
+@pytest.mark.parametrize("case", ["paper-w4", "paper-w0 ROV1 idle"])
+def test_the_final_docking_soft_rule_is_kept_unless_it_costs_more_than_the_tolerance(
+        case: str) -> None:
+    """RULES section 4's soft rule on the total final-docking distance does not name an
+    objective, and the validator judges it as written. Under the makespan the planner keeps it
+    whenever the docking-optimal final stations cost no more than the tolerance: any other
+    choice of final stations that travels less is over the makespan cap. paper-w4: the
+    docking-optimal stations cost 24.76 s (ROV2 finishes last), so the default 5 s keeps the
+    warning and 20 s clears it (a plan of 3216.16 s and 184.48 m); paper-w0 with ROV1 idle:
+    13.73 s."""
+    sc = builtin_scenario(case.split()[0])
+    intent = (MissionIntent(cages=sc.cage_ids, idle_rovs=("ROV1",)) if "idle" in case
+              else MissionIntent.inspect_all(sc))
+    cap, travel, choices = _final_station_choices(sc, intent, DEFAULT_MAKESPAN_TOLERANCE_S)
+    assert len(choices) >= 2
+    for makespan, length in choices:
+        assert length >= travel * (1 - 1e-9) or makespan > cap
+    default = plan_exact(sc, intent)
+    rules = [f.rule for f in validate_plan(default.plan, sc, intent).findings]
+    assert rules == ["docking_distance"]
+    wider = plan_exact(sc, intent, makespan_tolerance_s=20.0)
+    assert wider.optimal and wider.makespan_s <= wider.least_makespan_s + 20.0
+    assert validate_plan(wider.plan, sc, intent).findings == ()
+    assert wider.total_distance_m < default.total_distance_m - 10.0

@@ -48,7 +48,14 @@ Precise readings (numbers are the scenario's :class:`~aquachat.world.models.Rule
   Problems of the intent itself (:meth:`MissionIntent.problems`) are reported here too.
 - ``docking_distance``: the sum over ROVs of the distance from the position before the final
   docking (the start for an empty plan) to the final station is minimal among station
-  assignments allowed by rule 7 (solved as an assignment problem).
+  assignments allowed by rule 7 (solved as an assignment problem). As RULES section 4 writes
+  it, this names no objective, and the validator (which judges every planner the same and is
+  given no objective) does not follow one: a plan that minimises mission time may keep final
+  legs that are longer in total when the ROV that finishes last would fly farther to the
+  docking-optimal station, and is then warned (still valid). The exact planner keeps the rule
+  whenever it costs no more than its makespan tolerance (least travel among the plans within
+  it: ``paper-w4`` under the default 5 s keeps the warning, the docking-optimal stations cost
+  24.8 s; 20 s clears it).
 - ``optimality``: total travel distance (sum of rollouts; helices excluded) against a reference
   optimum, warned when above it by more than 1e-6 relative.
 - ``status_fields``: ``BatteryStatus`` within 0.5 points (a whole-percent rounding) of the
@@ -921,7 +928,8 @@ def _docking_optimum(
 @register_check("docking_distance", "warning",
                 description="soft: final stations minimise the total docking distance")
 def check_docking_distance(ctx: CheckContext) -> list[Finding]:
-    """Soft: the total final-docking distance is the least among allowed assignments."""
+    """Soft: the total final-docking distance is the least among allowed assignments (rule 7;
+    whatever the plan's objective, as RULES section 4 writes it: module docstring)."""
     sc = ctx.scenario
     if set(ctx.final_stations) != set(sc.rov_ids) or len(ctx.rovs) != len(sc.rovs):
         return []

@@ -40,6 +40,16 @@ has the least value: the exact search keeps its per-part routes and combines the
 objective's aggregation (sum or max). In count mode (``move_cost_per_m == 0``, the docking count
 of a route fixed by its length) this makes each objective exact; with travel costing battery
 the per-part route is the least-distance one, which is not proven best for time or energy.
+
+Makespan tolerance (:data:`DEFAULT_MAKESPAN_TOLERANCE_S`, :func:`makespan_tolerance`). A
+min-max objective is flat: many plans finish within seconds of the least makespan and may
+travel much less (``farm-w7``: 0.23 s more for 21.5 m less). With the makespan objective the
+exact mode returns the plan of least total travel among the fewest-docking plans whose
+makespan is at most the least + the tolerance (:mod:`~aquachat.planning.exact.search`).
+Not for the energy objective: with the dockings fixed, a fleet's energy is its total travel
+times one slope (``move_w / v``) plus helices, dockings and ``v / a`` per leg, which barely
+differ between plans, so energy and travel rank plans alike (the same plan on every paper
+world and ``farm-w7``) and there is no trade to tolerate.
 """
 
 from __future__ import annotations
