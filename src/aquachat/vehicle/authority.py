@@ -33,6 +33,7 @@ that passes is necessary, not sufficient.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -51,14 +52,21 @@ if TYPE_CHECKING:
 __all__ = [
     "AuthorityReport",
     "DirectionAuthority",
+    "HelixHolding",
+    "authority_report",
     "HoldingCheck",
     "HoldingFinding",
     "can_hold",
     "drag_to_hold",
+    "facing_speed_limit",
+    "helix_holding",
     "holding_authority",
+    "holding_reason",
     "max_force_along",
     "preflight_holding",
     "holding_warning",
+    "transit_holding",
+    "transit_speed_limit",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -411,10 +419,223 @@ def can_hold(
     return HoldingCheck(float(current_speed_mps), float(margin), tuple(findings))
 
 
+def _body_thrust(params: BlueROV2Params, relative_xy: FloatArray, yaw: float,
+                 margin: float) -> FloatArray:
+    """Thrust (N, body frame) that holds a vehicle with scenario yaw ``yaw`` (rad) moving
+    through the water at ``relative_xy`` (m/s, scenario frame): ``margin`` times
+    :func:`drag_to_hold` of the body components (forward ``(cos, sin)``, starboard
+    ``(sin, -cos)``)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    u = c * relative_xy[0] + s * relative_xy[1]
+    v = s * relative_xy[0] - c * relative_xy[1]
+    return float(margin) * drag_to_hold(params, np.array([u, v, 0.0]))
+
+
+@dataclass(frozen=True)
+class HelixHolding:
+    """:func:`helix_holding`'s verdict: the worst point of the inspection circle.
+
+    Attributes
+    ----------
+    current_speed_mps, helix_speed_mps : float
+        Water speed and speed along the helix, m/s.
+    heading_tolerance_rad : float
+        Largest heading offset from the net normal tried, rad.
+    margin : float
+        Factor on the drag.
+    azimuth_rad : float
+        Polar angle (scenario frame, from +x) of the worst point of the circle, rad.
+    heading_offset_rad : float
+        The best heading offset from the net normal there, rad.
+    available_n, needed_n : float
+        Largest force along the needed thrust and the needed thrust there, N.
+    holds : bool
+        The needed thrust is available at every point of the circle with some heading within
+        the tolerance.
+    """
+
+    current_speed_mps: float
+    helix_speed_mps: float
+    heading_tolerance_rad: float
+    margin: float
+    azimuth_rad: float
+    heading_offset_rad: float
+    available_n: float
+    needed_n: float
+    holds: bool
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready form (angles in degrees)."""
+        return {"holds": self.holds, "helix_speed_mps": round(self.helix_speed_mps, 4),
+                "current_speed_mps": round(self.current_speed_mps, 4),
+                "heading_tolerance_deg": round(math.degrees(self.heading_tolerance_rad), 3),
+                "margin": self.margin,
+                "worst_azimuth_deg": round(math.degrees(self.azimuth_rad) % 360.0, 3),
+                "heading_offset_deg": round(math.degrees(self.heading_offset_rad), 3),
+                "available_n": round(self.available_n, 3), "needed_n": round(self.needed_n, 3)}
+
+
+def helix_holding(
+    report: AuthorityReport,
+    params: BlueROV2Params,
+    water_velocity: ArrayLike,
+    helix_speed_mps: float,
+    heading_tolerance_rad: float,
+    margin: float = 1.0,
+    *,
+    azimuths: int = 24,
+    headings: int = 11,
+    ccw: bool = True,
+) -> HelixHolding:
+    """Whether the vehicle of ``report`` holds an inspection helix in a uniform current.
+
+    At each of ``azimuths`` points of the circle (polar angle ``theta`` from +x) the vehicle
+    moves at ``helix_speed_mps`` along the circle's tangent (counter-clockwise seen from above
+    when ``ccw``; the helix's vertical speed, 0.007 m/s for the paper's helix, is neglected),
+    so it moves through the water at ``v_ground - water``. Its heading may be the net normal
+    ``theta + pi`` (the helix's reference) or off it by up to ``heading_tolerance_rad`` (e.g.
+    the image metric's axis-incidence limit), tried at ``headings`` evenly spaced offsets; the
+    best offset is the one with the largest ratio of available (:meth:`AuthorityReport.along`)
+    to needed thrust (``margin`` times :func:`drag_to_hold` of the body components). The
+    verdict is the worst point's best offset. The helix's radius does not enter (the
+    centripetal force, ``m v^2 / r`` = 0.3 N at 0.25 m/s on 3 m, is neglected too).
+
+    Parameters
+    ----------
+    report : AuthorityReport
+    params : BlueROV2Params
+        Damping of the vehicle.
+    water_velocity : array_like (2,) or (3,)
+        Current, scenario frame (x east, y north), m/s; only x and y are used.
+    helix_speed_mps : float
+        Speed along the helix, m/s (>= 0).
+    heading_tolerance_rad : float
+        Largest heading offset from the net normal, rad, in [0, pi/2).
+    margin : float
+        Factor on the drag (> 0).
+    azimuths, headings : int
+        Grid sizes (>= 1).
+    ccw : bool
+        Direction around the cage.
+
+    Returns
+    -------
+    HelixHolding
+    """
+    wv = np.asarray(water_velocity, dtype=np.float64).reshape(-1)
+    if wv.shape[0] not in (2, 3) or not np.all(np.isfinite(wv)):
+        raise ValueError(f"water_velocity must be 2 or 3 finite numbers, got {wv.tolist()}")
+    if not (helix_speed_mps >= 0.0 and 0.0 <= heading_tolerance_rad < math.pi / 2
+            and margin > 0.0):
+        raise ValueError(f"need helix_speed_mps >= 0, 0 <= heading_tolerance_rad < pi/2 and "
+                         f"margin > 0, got {helix_speed_mps!r}, {heading_tolerance_rad!r}, "
+                         f"{margin!r}")
+    if not (isinstance(azimuths, int) and azimuths >= 1
+            and isinstance(headings, int) and headings >= 1):
+        raise ValueError(f"azimuths and headings must be integers >= 1, got {azimuths!r}, "
+                         f"{headings!r}")
+    water = wv[:2]
+    offsets = (np.zeros(1) if headings == 1 or heading_tolerance_rad == 0.0
+               else np.linspace(-heading_tolerance_rad, heading_tolerance_rad, headings))
+    offsets = offsets[np.argsort(np.abs(offsets), kind="stable")]  # the normal first
+    sense = 1.0 if ccw else -1.0
+    worst: tuple[float, float, float, float, float] | None = None  # ratio, theta, off, av, ne
+    for k in range(azimuths):
+        theta = 2.0 * math.pi * k / azimuths
+        tangent = sense * np.array([-math.sin(theta), math.cos(theta)])
+        relative = float(helix_speed_mps) * tangent - water
+        best: tuple[float, float, float, float] | None = None  # ratio, offset, avail, need
+        for off in offsets:
+            force = _body_thrust(params, relative, theta + math.pi + float(off), margin)
+            need = float(np.linalg.norm(force))
+            if need == 0.0:
+                entry = (math.inf, float(off), math.inf, 0.0)
+            else:
+                along = report.along(force)
+                avail = along.available_n if along.feasible else 0.0
+                entry = (avail / need, float(off), avail, need)
+            if best is None or entry[0] > best[0]:
+                best = entry
+        assert best is not None
+        if worst is None or best[0] < worst[0]:
+            worst = (best[0], theta, best[1], best[2], best[3])
+    assert worst is not None
+    ratio, theta, off, avail, need = worst
+    return HelixHolding(float(np.linalg.norm(water)), float(helix_speed_mps),
+                        float(heading_tolerance_rad), float(margin), theta, off,
+                        avail, need, ratio >= 1.0)
+
+
+def facing_speed_limit(report: AuthorityReport, params: BlueROV2Params,
+                       margin: float = 1.0) -> float:
+    """Largest speed through the water (m/s) the vehicle of ``report`` holds facing along it
+    (nose into the relative water, the drag on surge alone): the root of
+    ``margin (|X_u| v + |X_|u|u|| v^2) = F_surge+`` with ``F_surge+`` the report's surge+ force
+    (0 when surge+ is infeasible).
+
+    Parameters
+    ----------
+    report : AuthorityReport
+        Must hold a ``"surge+"`` entry (any ``directions`` that is a multiple of 4).
+    params : BlueROV2Params
+    margin : float
+        Factor on the drag (> 0).
+    """
+    if not margin > 0.0:
+        raise ValueError(f"margin must be > 0, got {margin!r}")
+    entry = report.by_name("surge+")
+    force = entry.available_n / float(margin) if entry.feasible else 0.0
+    lin = -float(params.linear_damping[0])
+    quad = -float(params.quadratic_damping[0])
+    if quad == 0.0:
+        return force / lin if lin > 0.0 else math.inf
+    return (-lin + math.sqrt(lin * lin + 4.0 * quad * force)) / (2.0 * quad)
+
+
+def transit_speed_limit(direction: ArrayLike, water_velocity: ArrayLike,
+                        relative_limit_mps: float, speed_mps: float) -> float | None:
+    """Largest ground speed ``s`` in ``(0, speed_mps]`` along the horizontal ``direction`` with
+    ``|s u - water| <= relative_limit_mps`` (the vehicle's speed through the water within what
+    it holds, e.g. :func:`facing_speed_limit`); None when no such speed exists.
+
+    Parameters
+    ----------
+    direction : array_like (2,) or (3,)
+        Direction of travel, scenario frame (only x, y used; a vertical direction gives the
+        speed when the water alone can be held, else None).
+    water_velocity : array_like (2,) or (3,)
+        Current, scenario frame, m/s (only x, y used).
+    relative_limit_mps, speed_mps : float
+        m/s (>= 0, > 0).
+    """
+    if not (relative_limit_mps >= 0.0 and speed_mps > 0.0):
+        raise ValueError(f"need relative_limit_mps >= 0 and speed_mps > 0, got "
+                         f"{relative_limit_mps!r}, {speed_mps!r}")
+    d = np.asarray(direction, dtype=np.float64).reshape(-1)[:2]
+    c = np.asarray(water_velocity, dtype=np.float64).reshape(-1)[:2]
+    n = float(np.linalg.norm(d))
+    c2 = float(c @ c)
+    lim2 = float(relative_limit_mps) ** 2
+    if n == 0.0:
+        return float(speed_mps) if c2 <= lim2 else None
+    b = float(d @ c) / n
+    disc = b * b - c2 + lim2
+    if disc < 0.0:
+        return None
+    hi, lo = b + math.sqrt(disc), b - math.sqrt(disc)
+    if hi <= 1e-9 or lo > speed_mps:
+        return None
+    return min(hi, float(speed_mps))
+
+
 def preflight_holding(
     vehicles: Mapping[str, tuple[ArrayLike, ArrayLike]],
     conditions: RealisticConditions,
     params: BlueROV2Params | None = None,
+    *,
+    helix_speed_mps: float | None = None,
+    heading_tolerance_rad: float = 0.0,
+    ccw: bool = True,
 ) -> dict[str, dict[str, object]]:
     """Pre-flight holding check of each vehicle in realistic ``conditions`` (JSON-ready).
 
@@ -423,7 +644,7 @@ def preflight_holding(
     moments with) at ``conditions.tilt_limit``; a heave load of either sign of
     ``model_error * NET_BUOYANCY_SCALE * W`` (the plant's trim band, 3.3 N at +-30 %); the
     drag times ``1 + model_error`` (the damping band); the current's surface speed
-    (``conditions.water.speed``, gusts aside).
+    (``conditions.water.speed``, gusts aside; the depth profile only slows it).
 
     Parameters
     ----------
@@ -432,14 +653,23 @@ def preflight_holding(
     conditions : RealisticConditions
     params : BlueROV2Params, optional
         The controller's model (default nominal).
+    helix_speed_mps : float, optional
+        Speed along the inspection helix, m/s: with it each entry also has ``helix``
+        (:meth:`HelixHolding.to_dict` of :func:`helix_holding` in the surface current) and
+        ``helix_holds``.
+    heading_tolerance_rad : float
+        The helix heading's allowed offset from the net normal, rad.
+    ccw : bool
+        Direction of the helix around the cage.
 
     Returns
     -------
     dict
         Per vehicle: ``failed_thrusters``, ``current_speed_mps``, ``margin``,
-        ``heave_load_n``, ``moment_limit_nm``, ``holds`` (every horizontal direction),
-        ``shortfalls`` and ``worst`` (:meth:`HoldingFinding.to_dict`); empty without a tilt
-        limit (no bound to check).
+        ``heave_load_n``, ``moment_limit_nm``, ``holds`` (station in water from every
+        horizontal direction), ``shortfalls`` and ``worst`` (:meth:`HoldingFinding.to_dict`),
+        ``facing_speed_limit_mps`` (:func:`facing_speed_limit`), and the helix keys above;
+        empty without a tilt limit (no bound to check).
     """
     if conditions.tilt_limit is None:
         return {}
@@ -449,12 +679,10 @@ def preflight_holding(
     trim = conditions.model_error * NET_BUOYANCY_SCALE * model.weight
     out: dict[str, dict[str, object]] = {}
     for vid, (K, health) in vehicles.items():
-        lo, hi = thrust_bounds(health)
-        report = holding_authority(K, health, lo, hi,
-                                   restoring_moment_nm=model.z_g * model.weight,
-                                   tilt_limit_rad=conditions.tilt_limit, heave_load_n=trim)
+        report = _cached_report(_key(K), _key(health), model.z_g * model.weight,
+                                float(conditions.tilt_limit), trim)
         check = can_hold(report, model, speed, margin)
-        out[vid] = {
+        entry: dict[str, object] = {
             "failed_thrusters": list(report.failed_thrusters),
             "current_speed_mps": round(speed, 4),
             "margin": margin,
@@ -463,25 +691,129 @@ def preflight_holding(
             "holds": check.holds,
             "shortfalls": [f.to_dict() for f in check.shortfalls],
             "worst": check.worst().to_dict(),
+            "facing_speed_limit_mps": round(facing_speed_limit(report, model, margin), 4),
         }
+        if helix_speed_mps is not None:
+            helix = _cached_helix(_key(K), _key(health), model.z_g * model.weight,
+                                  float(conditions.tilt_limit), trim, model,
+                                  tuple(float(v) for v in conditions.water.velocity),
+                                  float(helix_speed_mps), float(heading_tolerance_rad),
+                                  margin, bool(ccw))
+            entry["helix"] = helix.to_dict()
+            entry["helix_holds"] = helix.holds
+        out[vid] = entry
     return out
 
 
+def _key(a: ArrayLike) -> tuple[tuple[float, ...], ...]:
+    """A hashable copy of a 1-D or 2-D array (cache key)."""
+    arr = np.atleast_2d(np.asarray(a, dtype=np.float64))
+    return tuple(tuple(float(v) for v in row) for row in arr)
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_report(K: tuple[tuple[float, ...], ...], health: tuple[tuple[float, ...], ...],
+                   restoring_moment_nm: float, tilt_limit_rad: float,
+                   heave_load_n: float) -> AuthorityReport:
+    """:func:`holding_authority` with the health's thrust bounds, cached per input (the
+    pre-flight check, the planner's restriction and the executor ask for the same vehicle)."""
+    h = np.asarray(health[0], dtype=np.float64)
+    lo, hi = thrust_bounds(h)
+    return holding_authority(np.asarray(K), h, lo, hi, restoring_moment_nm=restoring_moment_nm,
+                             tilt_limit_rad=tilt_limit_rad, heave_load_n=heave_load_n)
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_helix(K: tuple[tuple[float, ...], ...], health: tuple[tuple[float, ...], ...],
+                  restoring_moment_nm: float, tilt_limit_rad: float, heave_load_n: float,
+                  params: BlueROV2Params, water: tuple[float, ...], helix_speed_mps: float,
+                  heading_tolerance_rad: float, margin: float, ccw: bool) -> HelixHolding:
+    """:func:`helix_holding` of :func:`_cached_report`'s report, cached per input (about 1 s
+    of LPs per vehicle)."""
+    report = _cached_report(K, health, restoring_moment_nm, tilt_limit_rad, heave_load_n)
+    return helix_holding(report, params, water, helix_speed_mps, heading_tolerance_rad,
+                         margin, ccw=ccw)
+
+
+def authority_report(K: ArrayLike, health: ArrayLike, conditions: RealisticConditions,
+                     params: BlueROV2Params | None = None) -> AuthorityReport | None:
+    """The :func:`holding_authority` report :func:`preflight_holding` uses for one vehicle
+    (None without a tilt limit), cached per input."""
+    if conditions.tilt_limit is None:
+        return None
+    model = params or BlueROV2Params()
+    trim = conditions.model_error * NET_BUOYANCY_SCALE * model.weight
+    return _cached_report(_key(K), _key(health), model.z_g * model.weight,
+                          float(conditions.tilt_limit), trim)
+
+
+def transit_holding(K: ArrayLike, health: ArrayLike, conditions: RealisticConditions,
+                    params: BlueROV2Params | None = None) -> float | None:
+    """How a vehicle flies its transits in ``conditions``' declared water.
+
+    None when it holds station in the surface current from every horizontal direction
+    (:func:`can_hold` with :func:`preflight_holding`'s margin and heave load, or no tilt limit
+    to check): it faces along its path. Otherwise the largest speed through the water it
+    holds nose first (:func:`facing_speed_limit`, m/s): its transits are flown nose into the
+    relative water (:class:`~aquachat.guidance.trajectory.WaterHeadingTrajectory`) at a
+    ground speed that keeps the speed through the water within it
+    (:func:`transit_speed_limit`).
+
+    Parameters
+    ----------
+    K : array_like (6, m)
+    health : array_like (m,)
+        The operator's health estimate.
+    conditions : RealisticConditions
+    params : BlueROV2Params, optional
+        The controller's model (default nominal).
+    """
+    model = params or BlueROV2Params()
+    report = authority_report(K, health, conditions, model)
+    if report is None:
+        return None
+    margin = 1.0 + conditions.model_error
+    if can_hold(report, model, conditions.water.speed, margin).holds:
+        return None
+    return facing_speed_limit(report, model, margin)
+
+
+def _thrusters(entry: Mapping[str, object]) -> str:
+    failed = entry["failed_thrusters"]
+    assert isinstance(failed, list)
+    return ", ".join(f"T{t}" for t in failed) or "none"
+
+
 def holding_warning(vehicle: str, entry: Mapping[str, object]) -> str | None:
-    """The operator's warning for one :func:`preflight_holding` entry (None when it holds)."""
+    """The operator's warning for one :func:`preflight_holding` entry (None when it holds
+    station from every direction)."""
     if entry["holds"]:
         return None
     worst = entry["worst"]
     assert isinstance(worst, dict)
     shortfalls = entry["shortfalls"]
     assert isinstance(shortfalls, list)
-    failed = entry["failed_thrusters"]
-    assert isinstance(failed, list)
-    thrusters = ", ".join(f"T{t}" for t in failed) or "none"
     names = ", ".join(str(f["direction"]) for f in shortfalls)
-    return (f"holding authority: {vehicle} (failed thrusters {thrusters}) cannot hold station "
-            f"in the {entry['current_speed_mps']:.2f} m/s current with the water on its "
-            f"{worst['direction']} side: {worst['available_n']:.1f} N available within the "
-            f"tilt limit vs {worst['needed_n']:.1f} N needed (drag x {entry['margin']:.2f}); "
-            f"short in {len(shortfalls)} of the directions checked ({names}). The plan is "
-            "flown as planned (planning with holding authority is not done yet).")
+    return (f"holding authority: {vehicle} (failed thrusters {_thrusters(entry)}) cannot hold "
+            f"station in the {entry['current_speed_mps']:.2f} m/s current with the water on "
+            f"its {worst['direction']} side: {worst['available_n']:.1f} N available within "
+            f"the tilt limit vs {worst['needed_n']:.1f} N needed (drag x "
+            f"{entry['margin']:.2f}); short in {len(shortfalls)} of the directions checked "
+            f"({names}). Its transits are flown nose into the water, at most "
+            f"{entry['facing_speed_limit_mps']:.2f} m/s through it.")
+
+
+def holding_reason(vehicle: str, entry: Mapping[str, object]) -> str | None:
+    """Why a vehicle gets no inspections (None when ``entry`` has no helix check or the
+    helix holds): named vehicle, force available vs needed, current, helix speed and the
+    heading tolerance tried."""
+    helix = entry.get("helix")
+    if not isinstance(helix, dict) or helix["holds"]:
+        return None
+    return (f"{vehicle} (failed thrusters {_thrusters(entry)}) cannot hold the inspection "
+            f"helix in the {helix['current_speed_mps']:.2f} m/s current: at its worst point "
+            f"(azimuth {helix['worst_azimuth_deg']:.0f} deg) the best heading within "
+            f"+-{helix['heading_tolerance_deg']:.0f} deg of the net normal gives "
+            f"{helix['available_n']:.1f} N within the tilt limit vs {helix['needed_n']:.1f} N "
+            f"needed (drag at {helix['helix_speed_mps']:.2f} m/s along the helix x "
+            f"{helix['margin']:.2f}), so it is given no inspections")
