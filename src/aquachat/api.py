@@ -54,6 +54,7 @@ __all__ = [
     "VOLATILE_SUMMARY_KEYS",
     "check_faults",
     "holding_check",
+    "holding_intent",
     "interpret_instruction",
     "load_scenario",
     "plan",
@@ -693,15 +694,6 @@ def simulate(
         raise InputError(f"seed: value {seed!r} must be an integer >= 0", param="seed")
     doc, carried = _plan_document(plan)
     mission_intent = _intent_for(world, intent, instruction, carried)
-    report = validate_plan(doc, world, mission_intent)
-    if not report.valid:
-        raise PlanRejected(report)
-    flown = doc if isinstance(doc, Plan) else read_plan(doc).plan
-    if isinstance(plan, PlanResult):
-        approach = approach if approach is not None else plan.approach
-    if instruction is None and mission_intent is not None and mission_intent.text:
-        instruction = mission_intent.text
-    model = _replanner_client(replanner, llm, client, transcript)
     mission_config = config if config is not None else MissionConfig()
     if conditions is not None:
         from dataclasses import replace as _replace
@@ -712,6 +704,16 @@ def simulate(
             raise InputError(f"conditions: value {conditions!r} is not one of: "
                              + ", ".join(CONDITIONS), param="conditions")
         mission_config = _replace(mission_config, conditions=conditions)
+    mission_intent, _ = holding_intent(world, mission_config, mission_intent)
+    report = validate_plan(doc, world, mission_intent)
+    if not report.valid:
+        raise PlanRejected(report)
+    flown = doc if isinstance(doc, Plan) else read_plan(doc).plan
+    if isinstance(plan, PlanResult):
+        approach = approach if approach is not None else plan.approach
+    if instruction is None and mission_intent is not None and mission_intent.text:
+        instruction = mission_intent.text
+    model = _replanner_client(replanner, llm, client, transcript)
     run_config = RunConfig(mission=mission_config, seed=seed,
                            faults=specs, instruction=instruction, approach=approach,
                            intent=mission_intent, replanner=replanner,
@@ -722,19 +724,83 @@ def simulate(
 def holding_check(world: Scenario, config: MissionConfig) -> dict[str, dict[str, Any]]:
     """Pre-flight holding authority of every ROV of ``world`` in ``config``'s realistic
     conditions (:func:`aquachat.vehicle.authority.preflight_holding`; empty when ideal): can it
-    hold station in the current within the tilt limit? Advisory: plans are not changed."""
+    hold station in the current within the tilt limit, and the inspection helix
+    (``config.helix_speed``, heading within the image metric's axis-incidence limit of the net
+    normal, :data:`~aquachat.mission.coverage.IMAGING_CAMERA`)? An ROV that cannot hold the
+    helix gets no inspections (:func:`holding_intent`); one that cannot hold station from
+    every direction flies its transits nose into the water (the executor)."""
     if config.conditions != "realistic":
         return {}
+    import math
+
+    from aquachat.mission.coverage import IMAGING_CAMERA
     from aquachat.vehicle.authority import preflight_holding
 
     return preflight_holding({r.id: (r.K, r.health_factors) for r in world.rovs},
-                             config.realistic)
+                             config.realistic, helix_speed_mps=config.helix_speed,
+                             heading_tolerance_rad=math.radians(
+                                 IMAGING_CAMERA.max_axis_incidence_deg),
+                             ccw=config.helix_ccw)
+
+
+def holding_intent(world: Scenario, config: MissionConfig,
+                   intent: MissionIntent | None) -> tuple[MissionIntent | None, tuple[str, ...]]:
+    """The intent planned and flown in ``config``'s conditions, and why it differs.
+
+    In realistic conditions every ROV that cannot hold the inspection helix in the declared
+    current (:func:`holding_check`'s ``helix_holds`` False) is forbidden every cage of the
+    intent, so the planner gives its cages to the others and the validator refuses a plan
+    that gives it one (the same intent goes to the executor's replanner); the reasons name
+    the ROV, the force available vs needed and the current. Ideal conditions, or every ROV
+    holding: ``intent`` unchanged and no reasons.
+
+    Parameters
+    ----------
+    world : Scenario
+    config : MissionConfig
+    intent : MissionIntent or None
+        None: inspect every cage.
+
+    Raises
+    ------
+    MissionInfeasible
+        The intent assigns cages to an ROV that cannot hold the helix (the reason says which,
+        and why).
+    """
+    from aquachat.planning.intent import MissionIntent
+    from aquachat.vehicle.authority import holding_reason
+
+    reasons: dict[str, str] = {}
+    for rov, entry in holding_check(world, config).items():
+        why = holding_reason(rov, entry)
+        if why is not None:
+            reasons[rov] = why
+    if not reasons:
+        return intent, ()
+    base = intent if intent is not None else MissionIntent.inspect_all(world)
+    forbidden = {r: tuple(cs) for r, cs in base.forbidden.items()}
+    for rov, why in reasons.items():
+        mine = base.assignment_for(rov)
+        if mine is not None and mine.cages:
+            raise MissionInfeasible(f"{why}, but the instruction assigns it "
+                                    f"{', '.join(mine.cages)}")
+        extra = tuple(c for c in base.cages if c not in forbidden.get(rov, ()))
+        if extra:
+            forbidden[rov] = forbidden.get(rov, ()) + extra
+    return base.model_copy(update={"forbidden": forbidden}), tuple(reasons.values())
 
 
 def _holding_summary(world: Scenario, config: MissionConfig) -> dict[str, Any]:
-    """``summary.json``'s ``holding_authority`` (realistic runs only)."""
+    """``summary.json``'s ``holding_authority`` (realistic runs only) and, when an ROV was
+    given no inspections for it, ``holding_reasons`` (ROV id -> why)."""
+    from aquachat.vehicle.authority import holding_reason
+
     found = holding_check(world, config)
-    return {"holding_authority": found} if found else {}
+    if not found:
+        return {}
+    reasons = {rov: why for rov, entry in found.items()
+               if (why := holding_reason(rov, entry)) is not None}
+    return {"holding_authority": found, **({"holding_reasons": reasons} if reasons else {})}
 
 
 def _replanner_client(replanner: str, llm: str | None, client: LLMClient | None,

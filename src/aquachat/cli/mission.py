@@ -195,14 +195,30 @@ def _print_summary(run: MissionRun, run_dir: Path, notes: list[str]) -> None:
 
 def _warn_holding(world: Scenario, settings: MissionConfig) -> None:
     """Before flying in realistic conditions: warn of every ROV that cannot hold station in the
-    current within the tilt limit (:func:`aquachat.api.holding_check`; the plan is unchanged,
-    summary.json's ``holding_authority`` records it)."""
-    from aquachat.vehicle.authority import holding_warning
+    current within the tilt limit (its transits face into the water) or the inspection helix
+    (it gets no inspections) (:func:`aquachat.api.holding_check`; summary.json's
+    ``holding_authority`` and ``holding_reasons`` record it)."""
+    from aquachat.vehicle.authority import holding_reason, holding_warning
 
     for rov, entry in api.holding_check(world, settings).items():
-        text = holding_warning(rov, entry)
-        if text is not None:
-            err.print(f"warning: {text}", markup=False, highlight=False, soft_wrap=True)
+        for text in (holding_warning(rov, entry), holding_reason(rov, entry)):
+            if text is not None:
+                err.print(f"warning: {text}", markup=False, highlight=False, soft_wrap=True)
+
+
+def _holding_options(world: Scenario, settings: MissionConfig, instruction: str,
+                     approach: str, options: dict[str, object]) -> None:
+    """For the exact approach in realistic conditions: plan the intent without the ROVs that
+    cannot hold the helix in the current (:func:`aquachat.api.holding_intent`) as
+    ``options["intent"]``; nothing when every ROV holds (the plan is the instruction's)."""
+    if approach != "exact" or settings.conditions != "realistic":
+        return
+    if not any(entry.get("helix_holds") is False
+               for entry in api.holding_check(world, settings).values()):
+        return
+    held, _ = api.holding_intent(world, settings,
+                                 api.interpret_instruction(instruction, world))
+    options["intent"] = held
 
 
 def _execute(run: RunFn, run_dir: Path, figures: bool) -> MissionRun:
@@ -319,6 +335,7 @@ def mission_cmd(
             from aquachat.planning.exact.objective import TimingModel  # the run's own timing
 
             options["timing"] = TimingModel.from_settings(settings.mission)
+        _holding_options(world, settings.mission, instruction, approach, options)
         planned = api.plan(instruction, world, time_limit_s=time_limit, objective=objective,
                            makespan_tolerance_s=makespan_tolerance, **options)
     if not planned.valid:

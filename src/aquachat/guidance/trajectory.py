@@ -4,7 +4,9 @@ A :class:`Trajectory` is anything with ``duration`` (s) and ``sample(t) -> (pos[
 yaw_rate)``; the vehicle controller tracks it. The protocol belongs to the plant
 (:mod:`aquachat.vehicle.reference`) and is re-exported here; the classes below implement it.
 :class:`PolylineTrajectory` moves at constant speed along waypoints (e.g. an RRT* path),
-:class:`HoldTrajectory` holds a pose and :class:`SequenceTrajectory` chains legs in time.
+:class:`HoldTrajectory` holds a pose, :class:`SequenceTrajectory` chains legs in time and
+:class:`WaterHeadingTrajectory` flies another trajectory's positions nose into the relative water
+(a crab angle, for a vehicle that cannot hold the water's force on its side).
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ __all__ = [
     "HoldTrajectory",
     "PolylineTrajectory",
     "SequenceTrajectory",
+    "WaterHeadingTrajectory",
+    "water_heading",
 ]
 
 
@@ -145,3 +149,93 @@ class SequenceTrajectory:
         k = int(np.searchsorted(self._starts, t, side="right") - 1)
         k = min(max(k, 0), len(self._parts) - 1)
         return self._parts[k].sample(t - float(self._starts[k]))
+
+
+def water_heading(velocity: ArrayLike, water_velocity: ArrayLike) -> float | None:
+    """Scenario yaw (rad, CCW from +x) that points the nose along the vehicle's horizontal
+    velocity through the water, ``velocity - water_velocity`` (so the water's drag is on surge
+    alone); None when that relative velocity is below 1e-9 m/s.
+
+    Parameters
+    ----------
+    velocity, water_velocity : array_like (2,) or (3,)
+        Ground velocity and current, scenario frame, m/s (only x and y used).
+    """
+    v = np.asarray(velocity, dtype=float).reshape(-1)
+    c = np.asarray(water_velocity, dtype=float).reshape(-1)
+    rx, ry = float(v[0] - c[0]), float(v[1] - c[1])
+    if math.hypot(rx, ry) < 1e-9:
+        return None
+    return math.atan2(ry, rx)
+
+
+class WaterHeadingTrajectory:
+    """``base``'s positions and velocities flown with the heading into the relative water.
+
+    The yaw at ``t`` is :func:`water_heading` of ``base``'s reference velocity and the declared
+    ``water_velocity`` (at rest: nose into the current); ``base``'s own yaw where the relative
+    velocity vanishes. With ``final_yaw`` the yaw blends to it over the last ``blend_s``
+    seconds (smoothstep weight, the short way round), as
+    :class:`~aquachat.guidance.timing.TrapezoidalPolylineTrajectory` does over its
+    deceleration. The yaw rate is the smaller of the one-sided differences of the yaw over
+    10 ms (the heading is continuous along a segment and steps at the path's corners with the
+    velocity, as the base's travel yaw does: the step is not a rate).
+
+    Parameters
+    ----------
+    base : Trajectory
+        The timed path (positions, velocities), m and m/s.
+    water_velocity : array_like (2,) or (3,)
+        Current, scenario frame, m/s.
+    final_yaw : float, optional
+        Heading to end with, rad.
+    blend_s : float
+        Seconds of the blend to ``final_yaw`` (>= 0).
+    """
+
+    _H = 0.01  # s, yaw-rate difference step
+
+    def __init__(self, base: Trajectory, water_velocity: ArrayLike,
+                 final_yaw: float | None = None, blend_s: float = 0.0) -> None:
+        c = np.asarray(water_velocity, dtype=float).reshape(-1)
+        if c.shape[0] not in (2, 3) or not np.all(np.isfinite(c)):
+            raise ValueError(f"water_velocity must be 2 or 3 finite numbers, got {c.tolist()}")
+        if final_yaw is not None and not math.isfinite(final_yaw):
+            raise ValueError(f"final_yaw must be finite, got {final_yaw!r}")
+        if not (math.isfinite(blend_s) and blend_s >= 0.0):
+            raise ValueError(f"blend_s = {blend_s!r} must be finite and >= 0")
+        self.base = base
+        self.water = (float(c[0]), float(c[1]))
+        self.final_yaw = None if final_yaw is None else float(final_yaw)
+        self.blend_s = float(blend_s)
+
+    @property
+    def duration(self) -> float:
+        return float(self.base.duration)
+
+    def _yaw(self, t: float) -> float:
+        _, vel, base_yaw, _ = self.base.sample(t)
+        yaw = water_heading(vel, self.water)
+        yaw = float(base_yaw) if yaw is None else yaw
+        if self.final_yaw is not None:
+            end = self.duration
+            if t >= end:
+                return (self.final_yaw + math.pi) % (2.0 * math.pi) - math.pi
+            if self.blend_s > 0.0 and t > end - self.blend_s:
+                x = (t - (end - self.blend_s)) / self.blend_s
+                delta = (self.final_yaw - yaw + math.pi) % (2.0 * math.pi) - math.pi
+                yaw += x * x * (3.0 - 2.0 * x) * delta
+        return (yaw + math.pi) % (2.0 * math.pi) - math.pi
+
+    def sample(self, t: float) -> TrajectorySample:
+        pos, vel, _, _ = self.base.sample(t)
+        yaw = self._yaw(t)
+        rate = 0.0
+        if 0.0 < t < self.duration:
+            rates = []
+            for other in (max(t - self._H, 0.0), min(t + self._H, self.duration)):
+                if other != t:
+                    step = (self._yaw(other) - yaw + math.pi) % (2.0 * math.pi) - math.pi
+                    rates.append(step / (other - t))
+            rate = min(rates, key=abs) if rates else 0.0
+        return np.asarray(pos, dtype=float), np.asarray(vel, dtype=float), yaw, rate

@@ -16,6 +16,12 @@ Actions (documented choices)
   reference never jumps). When the next action
   inspects the same cage the final yaw is the helix's initial yaw (towards the net centre). Each
   query gets its own generator, spawned in query order from one child of the mission ``rng``.
+  In realistic conditions an ROV that cannot hold the declared current on its side
+  (:func:`~aquachat.vehicle.authority.transit_holding`, e.g. thrusters 2 and 5 failed: sway
+  ties to roll) flies nose into the relative water
+  (:class:`~aquachat.guidance.trajectory.WaterHeadingTrajectory`, event ``water_heading``) at
+  the largest ground speed that keeps its speed through the water within what it holds nose
+  first; heading is free on a transit.
 - ``inspect_net(cage, direction)``: :class:`~aquachat.guidance.helix.HelixTrajectory` of radius
   ``distance`` (3 m) around the cage, pitch ``helix_pitch`` (0.5 m per turn), ``helix_speed``
   (0.25 m/s along the path, as the control benchmark), heading at the net centre, starting at the
@@ -106,6 +112,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from aquachat.guidance.geometry import Bounds, obstacles_from_scenario, point_clearance
+from aquachat.guidance.rrt import MAX_MARGIN, RRTStarParams
 from aquachat.guidance.trajectory import HoldTrajectory
 from aquachat.mission.batch import (
     STAGE_ADVANCE,
@@ -162,6 +169,7 @@ from aquachat.planning.grammar import parse_plan
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.plan import InspectNet, MoveTo, Plan, RovPlan
 from aquachat.planning.validator import validate_plan
+from aquachat.vehicle.authority import transit_holding
 from aquachat.vehicle.navigation import NavigationLane
 from aquachat.vehicle.params import BlueROV2Params
 from aquachat.vehicle.physics import Physics, SimulationDivergedError
@@ -180,6 +188,7 @@ __all__ = [
     "ReplanRecord",
     "RovOutcome",
     "PATH_MARGIN_M",
+    "REALISTIC_PATH_MARGIN_M",
     "REFINE_STEP",
     "PHASES",
     "RovTrace",
@@ -198,6 +207,12 @@ _STOCK_PLANT_STEP = Physics.step
 
 _RESUME = -1
 """Loop stage after a recorded step whose control the batch ran: its plant step is next."""
+
+
+REALISTIC_PATH_MARGIN_M: float = MAX_MARGIN - 0.01
+"""Largest cage inflation of a realistic run's ``move_to`` paths, m (0.49: just under the
+inspection standoff's 0.5 m clearance, :data:`~aquachat.guidance.rrt.MAX_MARGIN`), so a transit
+passes a net no closer than the helix does (:meth:`_Executor.path_params`)."""
 
 
 def _first_step_at(t: float, dt: float) -> int:
@@ -475,6 +490,34 @@ class _Executor(Sequencing, FaultHandling, Failsafe):
     def capable(self, i: int) -> bool:
         """ROV ``i`` keeps 4-DOF control with its estimated health (RULES rule 6)."""
         return is_capable(self.sc.rovs[i].K, self.est_health[i])
+
+    def path_params(self, start: NDArray[np.float64],
+                    goal: NDArray[np.float64]) -> RRTStarParams:
+        """RRT* settings of one ``move_to`` query from ``start`` to ``goal`` (m).
+
+        Ideal conditions: ``MissionConfig.rrt`` (cages inflated by 0.35 m, 0.12 m beyond the
+        body radius for tracking). Realistic conditions: tracking errors reach 0.1-0.16 m in
+        the current (docs/BENCHMARKS.md), which at 0.35 m leaves the body 0.2 m from a net it
+        passes; the cages are inflated up to :data:`REALISTIC_PATH_MARGIN_M` (the inspection
+        standoff's clearance, just under the helix's 0.5 m), but never beyond the clearance
+        of ``start`` or ``goal`` less 0.01 m (both stay reachable) and never below the
+        config's margin."""
+        rrt = self.cfg.rrt
+        if not self.realistic:
+            return rrt
+        ends = point_clearance(np.vstack([start, goal]), self.obstacles)
+        margin = min(REALISTIC_PATH_MARGIN_M, float(np.min(ends)) - 0.01)
+        return replace(rrt, margin=margin) if margin > rrt.margin else rrt
+
+    def water_limit(self, i: int) -> float | None:
+        """In realistic conditions, when ROV ``i`` (with its estimated health) cannot hold
+        station in the declared current from every side: the largest speed through the water
+        it holds nose first, m/s (its transits then face into the water,
+        :meth:`~aquachat.mission.sequencing.Sequencing.water_leg`); else None (ideal
+        conditions always)."""
+        if not self.realistic:
+            return None
+        return transit_holding(self.sc.rovs[i].K, self.est_health[i], self.cfg.realistic)
 
     # ------------------------------------------------------------------ replanning
     def replan(self, t: float, reason: str, trigger: RovState) -> None:

@@ -44,7 +44,12 @@ from aquachat.guidance.geometry import Cylinder, point_clearance
 from aquachat.guidance.helix import HelixTrajectory
 from aquachat.guidance.rrt import Path, PlanningError, plan_path
 from aquachat.guidance.timing import TrapezoidalPolylineTrajectory
-from aquachat.guidance.trajectory import HoldTrajectory, SequenceTrajectory, Trajectory
+from aquachat.guidance.trajectory import (
+    HoldTrajectory,
+    SequenceTrajectory,
+    Trajectory,
+    WaterHeadingTrajectory,
+)
 from aquachat.mission.config import MissionConfig
 from aquachat.mission.metrics import DEFAULT_BODY_RADIUS_M
 from aquachat.mission.results import MissionError, PathRecord
@@ -56,6 +61,7 @@ from aquachat.mission.separation import (
     station_slots,
 )
 from aquachat.planning.plan import Action, InspectNet, MoveTo
+from aquachat.vehicle.authority import transit_speed_limit
 from aquachat.vehicle.frames import ned_to_scenario_position
 from aquachat.world.models import Scenario
 
@@ -197,7 +203,8 @@ class Sequencing:
     """Action sequencing of the executor (a mixin; the executor owns the state it names).
 
     The executor provides the attributes annotated here and the methods ``event(t, rov, kind,
-    **data)``, ``capable(i)`` and ``replan(t, reason, rov)``.
+    **data)``, ``capable(i)``, ``water_limit(i)``, ``path_params(start, goal)`` and
+    ``replan(t, reason, rov)``.
     """
 
     sc: Scenario
@@ -220,6 +227,8 @@ class Sequencing:
     # the executor's (declared for the type checker; the executor's methods take precedence)
     event: Any
     capable: Any
+    water_limit: Any
+    path_params: Any
     replan: Any
 
     # ------------------------------------------------------------------ slots and reservations
@@ -432,7 +441,7 @@ class Sequencing:
             child = self.path_rng.spawn(1)[0]
             try:
                 found = plan_path(start, goal, self.obstacles + tuple(extra), self.bounds, child,
-                                  self.cfg.rrt)
+                                  self.path_params(start, goal))
             except PlanningError as err:
                 if attempt == 0:
                     self.on_blocked_path(r, a, t, err)
@@ -509,9 +518,14 @@ class Sequencing:
             final_yaw = self.make_helix(nxt, goal).start_yaw
         speed = self.cfg.cruise_speed if self.capable(r.i) else min(
             self.cfg.cruise_speed, self.cfg.incapable_speed)
-        leg = TrapezoidalPolylineTrajectory(
-            path.waypoints, speed, self.cfg.accel, final_yaw=final_yaw, initial_yaw=r.end_yaw,
-        )
+        crab = self.water_limit(r.i)
+        if crab is None:
+            leg: Any = TrapezoidalPolylineTrajectory(
+                path.waypoints, speed, self.cfg.accel, final_yaw=final_yaw,
+                initial_yaw=r.end_yaw,
+            )
+        else:
+            leg = self.water_leg(r, path, speed, crab, final_yaw)
         traj: Trajectory = leg
         turn = abs((leg.sample(0.0)[2] - r.end_yaw + math.pi) % (2.0 * math.pi) - math.pi)
         if turn > 0.05:  # face the direction of travel first (peak rate 1.5 x turn_rate)
@@ -520,6 +534,27 @@ class Sequencing:
                 leg,
             ])
         return leg, traj
+
+    def water_leg(self, r: RovState, path: Path, speed: float, relative_limit: float,
+                  final_yaw: float | None) -> WaterHeadingTrajectory:
+        """The leg of a vehicle that cannot hold the declared water on its side
+        (:meth:`water_limit`): along ``path`` nose into the relative water
+        (:class:`WaterHeadingTrajectory`), at the largest ground speed up to ``speed`` (m/s)
+        that keeps its speed through the water within ``relative_limit`` (m/s) on every
+        segment (:func:`~aquachat.vehicle.authority.transit_speed_limit`; ``speed`` kept
+        where no speed does)."""
+        water = np.asarray(self.cfg.realistic.water.velocity, dtype=float)[:2]
+        held = speed
+        for seg in np.diff(np.asarray(path.waypoints, dtype=float), axis=0):
+            if math.hypot(seg[0], seg[1]) < 1e-9:
+                continue
+            s = transit_speed_limit(seg, water, relative_limit, speed)
+            if s is not None:
+                held = min(held, s)
+        base = TrapezoidalPolylineTrajectory(path.waypoints, held, self.cfg.accel,
+                                             initial_yaw=r.end_yaw)
+        return WaterHeadingTrajectory(base, water, final_yaw=final_yaw,
+                                      blend_s=base.profile.t_accel)
 
     def commit_move(self, r: RovState, a: MoveTo, t: float, path: Path, traj: Trajectory,
                     leg: Any, goal: NDArray[np.float64], booking: tuple[str, str, int]) -> None:
@@ -542,6 +577,10 @@ class Sequencing:
                    raw_length_m=self.paths[-1].raw_length_m,
                    raw=np.round(path.raw_waypoints, 6).tolist(),
                    shortened=np.round(path.waypoints, 6).tolist())
+        if isinstance(leg, WaterHeadingTrajectory):
+            self.event(t, r.id, "water_heading", target=a.target,
+                       speed_mps=float(leg.base.profile.peak_speed),
+                       water_mps=[float(v) for v in leg.water])
         self.tasks[r.i].set_trajectory(traj, t)
         r.mode = MOVE
         r.goal = goal
