@@ -11,9 +11,14 @@ keeping its final station, so station capacity holds; docking patterns by the do
 programme; in count mode valued at the refinement's starting angles, an upper bound of the
 refined length, otherwise refined with the battery checked); the move that lowers the larger
 of the two routes' values the most is made, its two routes refined, when it lowers the
-makespan and does not add a docking. It
-stops when no move helps, after ``max_moves`` moves, or when ``stop()`` returns True. Every
-route stays a valid route of the planner, so the plan stays valid.
+makespan and does not add a docking. When no relocation helps, exchanges are tried
+(:func:`_best_exchange`): the two routes' tails swapped at every pair of cut points (2-opt*)
+and every pair of single cages swapped in place. They matter where the fleet's least dockings
+fix how many cages each ROV takes (10 x 50 x 4: one ROV must take seven), so no cage can leave
+the ROV that finishes last and only a better choice of its cages helps (10 x 50 x 4, seed
+2026: 5880 -> 5655 s). It stops when no move helps, after ``max_moves`` moves, or when
+``stop()`` returns True. Every route stays a valid route of the planner, so the plan stays
+valid.
 """
 
 from __future__ import annotations
@@ -154,6 +159,8 @@ def _balance(P: Problem, routes: list[SolvedRoute], model: ObjectiveModel,
                     worst = max(v_left, _value(model, rv_o, moved))
                     if worst < span * (1 - 1e-9) and (best is None or worst < best[0]):
                         best = (worst, o, left, moved)
+        if best is None:  # no relocation helps: exchanges (a larger neighbourhood)
+            best = _best_exchange(P, routes, values, model, crit, sweeps, stop)
         if best is None:
             break
         _, o, left_e, moved_e = best
@@ -164,3 +171,54 @@ def _balance(P: Problem, routes: list[SolvedRoute], model: ObjectiveModel,
         routes[crit], routes[o] = left, moved
         values[crit], values[o] = _value(model, rv_c, left), _value(model, P.rovs[o], moved)
     return routes
+
+
+def _best_exchange(P: Problem, routes: list[SolvedRoute], values: list[float],
+                   model: ObjectiveModel, crit: int, sweeps: int,
+                   stop: Callable[[], bool] | None
+                   ) -> tuple[float, int, SolvedRoute | _Estimate, SolvedRoute | _Estimate] | None:
+    """The best exchange between the critical ROV ``crit`` and another: their route tails
+    swapped at every pair of cut points (2-opt* of vehicle routing; this also hands the
+    critical ROV's later charges to another ROV) and every pair of single cages swapped in
+    place. Both routes keep their final stations and the two dockings in all may not grow;
+    returns ``(larger value, other ROV, new critical route, new other route)`` of the move
+    that lowers the larger of the two values the most below the makespan, or None."""
+    rv_c = P.rovs[crit]
+    seq_c = _cages(routes[crit])
+    f_c = _final(P, rv_c, routes[crit])
+    span = values[crit]
+    best: tuple[float, int, SolvedRoute | _Estimate, SolvedRoute | _Estimate] | None = None
+    if f_c is None or rv_c.exclusive:
+        return None
+    for o, rv_o in enumerate(P.rovs):
+        f_o = _final(P, rv_o, routes[o])
+        if o == crit or f_o is None or not rv_o.inspects or rv_o.exclusive or rv_o.required:
+            continue
+        seq_o = _cages(routes[o])
+        docks_before = _docks(routes[crit]) + _docks(routes[o])
+        pairs: list[tuple[list[int], list[int]]] = []
+        for i in range(len(seq_c) + 1):
+            for j in range(len(seq_o) + 1):
+                if (i, j) != (len(seq_c), len(seq_o)) and (i, j) != (0, 0):
+                    pairs.append((seq_c[:i] + seq_o[j:], seq_o[:j] + seq_c[i:]))
+        for i, a in enumerate(seq_c):
+            for j, b in enumerate(seq_o):
+                pairs.append((seq_c[:i] + [b] + seq_c[i + 1:], seq_o[:j] + [a] + seq_o[j + 1:]))
+        for new_c, new_o in pairs:
+            if stop is not None and stop():
+                return best
+            if not (set(new_c) <= rv_c.allowed and set(new_o) <= rv_o.allowed):
+                continue
+            left = _estimate(P, rv_c, new_c, f_c, sweeps)
+            if left is None:
+                continue
+            v_left = _value(model, rv_c, left)
+            if v_left >= span * (1 - 1e-9) or (best is not None and v_left >= best[0]):
+                continue
+            moved = _estimate(P, rv_o, new_o, f_o, sweeps)
+            if moved is None or _docks(left) + _docks(moved) > docks_before:
+                continue
+            worst = max(v_left, _value(model, rv_o, moved))
+            if worst < span * (1 - 1e-9) and (best is None or worst < best[0]):
+                best = (worst, o, left, moved)
+    return best

@@ -11,6 +11,10 @@ mode's gap.
 - :func:`capacity_bound`: the LP form of the assignment with optional docking nodes, tightened
   by subtour-elimination and rounded-capacity cuts (HiGHS).
 
+For the makespan (s): :func:`makespan_average_bound` (the fleet's time shared evenly) and
+:func:`makespan_count_bound` (the min-max structure: how many cages each ROV can take within a
+time, under the least dockings; with the column generation's trip minima).
+
 They ignore the turning at the circles and most of where dockings must happen, so the gap on
 large instances stays wide even where the plan is close to optimal.
 
@@ -33,6 +37,7 @@ from aquachat.planning.exact.problem import Problem, RovSpec
 from aquachat.planning.exact.routes import INF_ROUTE, empty_route
 
 if TYPE_CHECKING:
+    from aquachat.planning.exact.colgen import ColgenResult
     from aquachat.planning.exact.objective import ObjectiveModel
 
 __all__ = [
@@ -40,6 +45,7 @@ __all__ = [
     "capacity_bound",
     "least_dockings",
     "makespan_average_bound",
+    "makespan_count_bound",
     "radial_bound",
 ]
 
@@ -143,6 +149,186 @@ def makespan_average_bound(P: Problem, model: ObjectiveModel, distance_lb: float
     total = (max(distance_lb, 0.0) / v + (P.n_cages + D) * v / t.accel
              + math.fsum(model.helix_s) + D * t.recharge_time_s)
     return total / len(P.rovs)
+
+
+def _least_incoming_legs(P: Problem) -> np.ndarray:
+    """Per cage ``j``: the least leg (m) into its inspection circle from any other cage's exit
+    or any station, over both directions (the :class:`LowerBoundLegs` formulas, from the
+    geometry so that lazy tables are not expanded): ``sqrt(gap^2 + dz^2)`` between circles
+    (``gap = max(|c_i - c_j| - 2 r, 0)``) and the station table's legs."""
+    n = P.n_cages
+    xy = np.asarray(P.cage_xy, dtype=float).reshape(n, 2)
+    z_in = np.asarray(P.cage_z_entry, dtype=float).reshape(n, 2)
+    z_out = np.asarray(P.cage_z_exit, dtype=float).reshape(n, 2)
+    best = np.full(n, math.inf)
+    if n > 1:
+        dz = np.min(np.abs(z_out[:, :, None, None] - z_in[None, None, :, :]), axis=(1, 3))
+        for i in range(n):  # one row at a time: O(n) memory at any size
+            gap = np.maximum(np.hypot(*(xy - xy[i]).T) - 2.0 * P.standoff_m, 0.0)
+            row = np.sqrt(gap * gap + dz[i] * dz[i])
+            row[i] = math.inf
+            np.minimum(best, row, out=best)
+    for s in range(P.n_stations):
+        st = np.array([min(P.legs.station_cage[s][j]) for j in range(n)])
+        np.minimum(best, st, out=best)
+    return best
+
+
+def _station_trip_sums(station_min: tuple[float, ...], m_max: int, n: int) -> np.ndarray:
+    """``S[m, c]``: the least sum (m) of ``m`` station-trip minima of sizes ``1 .. Q`` whose
+    sizes add up to ``c`` (``inf`` where none)."""
+    S = np.full((m_max + 1, n + 1), math.inf)
+    S[0, 0] = 0.0
+    for m in range(1, m_max + 1):
+        for q in range(1, len(station_min)):
+            if math.isfinite(station_min[q]):
+                S[m, q:] = np.minimum(S[m, q:], S[m - 1, :n + 1 - q] + station_min[q])
+    return S
+
+
+def _rov_count_times(P: Problem, model: ObjectiveModel, rv: RovSpec, incoming: np.ndarray,
+                     to_station: np.ndarray, m_slack: int,
+                     trips: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+                     ) -> np.ndarray:
+    """``T[k]``: a lower bound (s) of the route time of ``rv`` over any ``k`` cages, ``k = 0 ..
+    len(allowed)`` (``inf`` where ``k`` cages are impossible); nondecreasing in ``k``.
+
+    A route over the cage set ``S`` with ``m`` intermediate dockings (``least_dockings(k) <= m
+    <= least_dockings(k) + m_slack``, the least over these ``m`` is taken) lasts the helices of
+    ``S`` plus its travel at the ROV's cruise speed ``v``, ``(k + m + 1) v / a`` for its legs'
+    trapezoids and ``m`` recharges. Its travel is at least the larger of:
+
+    - *legs*: a first leg from the start (at least ``f``, the least start leg to any allowed
+      circle or station), one incoming leg per cage of ``S`` (at least ``incoming[j]``, from a
+      cage or a station, or the start's leg), a last leg from a cage exit into a station (at
+      least ``e``) and, in count mode with the dockings minimised first, one such leg per
+      docking but one the first leg may fly to (a least-docking plan never visits two
+      stations in a row: the first of the two could be dropped, travel costs no battery).
+      The least over ``S`` is bounded by the larger of two sorted sums: the ``k`` least
+      ``helix_j + in_j / v`` (``in_j`` counting the start's leg), and ``f / v`` plus the
+      ``k`` least helices plus the ``k - 1`` least ``incoming / v``;
+    - *trips* (``trips = (station minima, this ROV's first-trip minima)``, count mode with the
+      dockings minimised first): the route is a first trip from the start over ``q0`` cages
+      to a station, then ``m`` trips from a station over at least one cage each back to a
+      station; each at least the least of its class and size
+      (:func:`~aquachat.planning.exact.colgen.trip_minima`).
+    """
+    allowed = sorted(rv.allowed) if rv.inspects else []
+    k_max = len(allowed)
+    t = model.timing
+    v = model.speed(rv)
+    out = np.full(k_max + 1, math.inf)
+    out[0] = 0.0 if rv.at_station is not None else (
+        min(rv.leg_start_station, default=math.inf) / v + v / t.accel)
+    if not k_max:
+        return out
+    idx = np.array(allowed)
+    start = np.array([min(rv.leg_start_cage[j]) for j in allowed])
+    helix = np.asarray(model.helix_s, dtype=float)[idx]
+    other = incoming[idx]
+    first_cage = float(start.min())
+    first_station = min(rv.leg_start_station, default=math.inf)
+    with_start = np.cumsum(np.sort(helix + np.minimum(other, start) / v))
+    helices = np.cumsum(np.sort(helix))
+    others = np.concatenate(([0.0], np.cumsum(np.sort(other / v))))
+    last = float(to_station[idx].min()) / v  # a cage exit into a station
+    dock_in = last if (P.count_mode and P.min_dockings) else 0.0
+    m_top = (rv.least_dockings(k_max) or 0) + m_slack
+    S = _station_trip_sums(trips[0], m_top, k_max) if trips is not None else None
+    for k in range(1, k_max + 1):
+        least_m = rv.least_dockings(k)
+        if least_m is None:
+            break
+        best = math.inf
+        for m in range(least_m, least_m + m_slack + 1):
+            legs = (max(with_start[k - 1], min(first_cage, first_station) / v
+                        + helices[k - 1] + others[k - 1])  # the first leg to a cage
+                    + m * dock_in)
+            if m >= 1:  # or to a station: every cage is entered from a cage or station
+                legs = min(legs, first_station / v + helices[k - 1] + others[k]
+                           + (m - 1) * dock_in)
+            work = legs + last
+            if S is not None:
+                first_trips = trips[1]
+                trip = min((first_trips[q0] + S[m, k - q0]
+                            for q0 in range(min(k, len(first_trips) - 1) + 1)
+                            if m >= 1 or q0 == k), default=math.inf)
+                work = max(work, helices[k - 1] + trip / v)
+            best = min(best, work + (k + m + 1) * v / t.accel + m * t.recharge_time_s)
+        out[k] = best
+    return np.maximum.accumulate(out)
+
+
+def _covers(P: Problem, times: list[np.ndarray], limit: float, docking_cap: int | None) -> bool:
+    """Whether counts ``k_r`` with ``times[r][k_r] <= limit``, at least the ROV's required
+    cages, summing to at least the cage count exist (with ``docking_cap``: within that many
+    least dockings in all, a knapsack over the dockings)."""
+    n = P.n_cages
+    kmax = []
+    for rv, T in zip(P.rovs, times, strict=True):
+        ok = np.nonzero(T <= limit)[0]
+        if not ok.size or ok[-1] < len(rv.required):
+            return False
+        kmax.append(int(ok[-1]))
+    if docking_cap is None:
+        return sum(kmax) >= n
+    cap = int(docking_cap)
+    most = np.full(cap + 1, -1)  # most[d]: most cages with d least dockings in all
+    most[0] = 0
+    for rv, k_hi in zip(P.rovs, kmax, strict=True):
+        new = np.full(cap + 1, -1)
+        m_hi = min(rv.least_dockings(k_hi) or 0, cap)
+        for m in range(m_hi + 1):
+            k = min(k_hi, max(rv.start_inspections, 0) + m * rv.charge_inspections)
+            if k < len(rv.required):
+                continue
+            shifted = np.where(most[:cap + 1 - m] >= 0, most[:cap + 1 - m] + k, -1)
+            new[m:] = np.maximum(new[m:], shifted)
+        most = new
+    return int(most.max()) >= n
+
+
+def makespan_count_bound(P: Problem, model: ObjectiveModel,
+                         docking_cap: int | None = None,
+                         trips: ColgenResult | None = None) -> float:
+    """A lower bound (s) of the makespan of any valid plan, from how many cages each ROV can
+    take (the min-max structure the average bound misses).
+
+    Every plan gives ROV ``r`` some ``k_r`` cages, ``sum k_r = n``, and its route lasts at least
+    ``T_r(k_r)`` (:func:`_rov_count_times`). The least ``T`` for which counts with
+    ``T_r(k_r) <= T`` cover the cages is therefore a bound. When the fleet's dockings are
+    minimised first (count mode), plans with the least dockings ``D*`` are compared, and
+    ``sum_r least_dockings_r(k_r) <= D* <= docking_cap`` for any valid plan's dockings
+    ``docking_cap`` (the heuristic's): the counts must fit that too. This is what makes the
+    bound bite: with few inspections per charge, the least dockings force some ROVs to take
+    more cages than the average (10 x 50 x 4: seven where the average is five). ``trips``
+    (the column generation's result) adds its trip minima to the per-ROV times.
+    Monotone in ``T``, so the least ``T`` is found by bisection over the candidate values.
+    """
+    if P.n_cages == 0 or not P.rovs:
+        return 0.0
+    incoming = _least_incoming_legs(P)
+    to_station = np.array([min(min(P.legs.cage_station[i][d]) for d in (0, 1))
+                           for i in range(P.n_cages)])
+    cap = docking_cap if (P.count_mode and P.min_dockings) else None
+    slack = max(cap - least_dockings(P), 0) if cap is not None else 0
+    use_trips = (cap is not None and trips is not None and bool(trips.station_trip_min)
+                 and len(trips.start_trip_min) == len(P.rovs))
+    times = [_rov_count_times(P, model, rv, incoming, to_station, slack,
+                              (trips.station_trip_min, trips.start_trip_min[r])
+                              if use_trips and trips is not None else None)
+             for r, rv in enumerate(P.rovs)]
+    cand = np.unique(np.concatenate([T[np.isfinite(T)] for T in times]))
+    if not cand.size or not _covers(P, times, float(cand[-1]), cap):
+        return 0.0
+    lo, hi = 0, cand.size - 1  # cand[hi] covers; find the least that does
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if _covers(P, times, float(cand[mid]), cap):
+            hi = mid
+        else:
+            lo = mid + 1
+    return float(cand[lo])
 
 
 def radial_bound(P: Problem) -> float:

@@ -60,7 +60,8 @@ import numpy as np
 from aquachat.planning.exact.problem import Problem
 from aquachat.planning.exact.trip_bound import TripPool, solve_pool_lp, trip_pool
 
-__all__ = ["GRIDS", "RAISE_PER_ROUND", "ColgenResult", "colgen_trip_bound", "trip_angle_bounds"]
+__all__ = ["GRIDS", "RAISE_PER_ROUND", "ColgenResult", "colgen_trip_bound", "trip_angle_bounds",
+           "trip_minima"]
 
 #: Cells per circle of the angle bounds, coarse to fine (a column is raised one at a time).
 GRIDS = (24, 64, 128)
@@ -95,6 +96,14 @@ class ColgenResult:
         Wall time (s) from the start when each of ``phases`` was reached.
     seconds : float
         Wall time (s).
+    station_trip_min : tuple of float
+        ``[q]``: a lower bound (m) of the length of every trip from a station over ``q``
+        cages back to a station (``inf`` where the pool has none; ``q = 0 .. Q``), the least
+        cost of the pool's station trips of that size with the least raised to the finest
+        grid (:func:`trip_minima`); empty when the trip LP does not apply.
+    start_trip_min : tuple of tuple of float
+        ``[r][q]``: the same for ROV ``r``'s first trip (from its start over ``q`` cages to a
+        station; ``q = 0``: straight to a station, 0 when it stays).
     """
 
     bound: float
@@ -106,6 +115,8 @@ class ColgenResult:
     phases: tuple[float, ...]
     phase_seconds: tuple[float, ...]
     seconds: float
+    station_trip_min: tuple[float, ...] = ()
+    start_trip_min: tuple[tuple[float, ...], ...] = ()
 
 
 @numba.njit(cache=True)
@@ -459,10 +470,43 @@ def colgen_trip_bound(P: Problem, check: Callable[[], bool] | None = None,
             break
         phases.append(st.best)
         phase_s.append(time.perf_counter() - t0)
+    station_min, start_min = trip_minima(P, pool, st, tables, over)
     raised = tuple(int(np.count_nonzero(st.level >= i + 1)) for i in range(len(GRIDS)))
     return ColgenResult(st.best, base, len(phases) == len(GRIDS), rounds, raised,
                         int(st.in_master.sum()), tuple(phases), tuple(phase_s),
-                        time.perf_counter() - t0)
+                        time.perf_counter() - t0, station_min, start_min)
+
+
+def trip_minima(P: Problem, pool: TripPool, st: _State, tables: list[_AngleBounds],
+                over: Callable[[], bool]
+                ) -> tuple[tuple[float, ...], tuple[tuple[float, ...], ...]]:
+    """Per class of trips (station trips, each ROV's first trips) and size ``q``: a lower
+    bound (m) of the length of every trip of the class, the least cost of its columns.
+
+    Costs are lower bounds of the trips' lengths, so their least is one for the class; the
+    least column is raised to the finest grid, and again while a raise moves the least to
+    another column (stopped when ``over()``: the least of the costs as they are is still a
+    bound). For the makespan's count bound (:func:`~aquachat.planning.exact.bounds.
+    makespan_count_bound`).
+    """
+    Q = pool.cages.shape[1]
+    top = len(GRIDS)
+
+    def least(mask: np.ndarray) -> float:
+        cols = np.flatnonzero(mask)
+        if not cols.size:
+            return math.inf
+        while True:
+            j = int(cols[np.argmin(st.cost[cols])])
+            if st.level[j] >= top or pool.size[j] == 0 or over():
+                return float(st.cost[j]) * (1 - _SAFETY) - _SAFETY
+            while st.level[j] < top:
+                _raise(P, pool, st, np.array([j]), tables)
+
+    station = tuple(least((pool.group < 0) & (pool.size == q)) for q in range(Q + 1))
+    start = tuple(tuple(least((pool.group == r) & (pool.size == q)) for q in range(Q + 1))
+                  for r in range(pool.n_rovs))
+    return station, start
 
 
 def _raise_master(P: Problem, pool: TripPool, st: _State, top: int,

@@ -73,6 +73,9 @@ class Heuristic:
     search_share : float
         Share of the time limit (from the clock's start) at which the search ends; the
         finish (refinement, polish) follows.
+    polish_share : float or None
+        Share at which the polish (exact re-solution of short routes) stops; None: no polish
+        (the makespan's balancing follows the heuristic and re-shapes the routes anyway).
 
     Attributes
     ----------
@@ -83,11 +86,13 @@ class Heuristic:
     """
 
     def __init__(self, P: Problem, clock: Clock, seed: int = 0,
-                 search_share: float = _SEARCH_SHARE):
+                 search_share: float = _SEARCH_SHARE,
+                 polish_share: float | None = _POLISH_SHARE):
         self.P = P
         self.clock = clock
         self.seed = seed
         self.search_share = search_share
+        self.polish_share = polish_share
         self.cache: dict[tuple[int, tuple[int, ...]], list[float]] = {}
         self.moves = 0
         self.stopped_in = ""
@@ -405,7 +410,8 @@ class Heuristic:
                     f"above {P.rules.min_battery:g} % with move_cost_per_m = "
                     f"{P.move_cost_per_m:g}")
             routes.append(rt)
-        routes = self.polish(routes, self.clock.at_share(_POLISH_SHARE))
+        if self.polish_share is not None:
+            routes = self.polish(routes, self.clock.at_share(self.polish_share))
         return self.retarget_finals(routes)
 
     def polish(self, routes: list[SolvedRoute], stop_at: float) -> list[SolvedRoute]:

@@ -34,7 +34,11 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 
 from aquachat.planning.exact.balance import balance_makespan
-from aquachat.planning.exact.bounds import assignment_bound, makespan_average_bound
+from aquachat.planning.exact.bounds import (
+    assignment_bound,
+    makespan_average_bound,
+    makespan_count_bound,
+)
 from aquachat.planning.exact.colgen import colgen_trip_bound
 from aquachat.planning.exact.heuristic import Heuristic
 from aquachat.planning.exact.objective import (
@@ -81,6 +85,11 @@ __all__ = [
 EXACT_MAX_SEQUENCES: int = 40_000
 #: Share of the time limit the heuristic mode's route-based bound may use (it runs first).
 BOUND_SHARE = 0.4
+#: Makespan objective in the heuristic mode: share of the time left after the bound at which
+#: the distance heuristic's search ends (its finish follows, without the polish) ...
+MAKESPAN_SEARCH_SHARE = 0.35
+#: ... and at which the makespan balancing (relocations, exchanges) stops.
+MAKESPAN_BALANCE_SHARE = 0.9
 #: Most cages of a world planned with the dense ``n x n`` leg tables (exact and heuristic
 #: modes); larger worlds use the scale mode.
 DENSE_MAX_CAGES: int = 150
@@ -420,6 +429,11 @@ class _Budget:
         self.phase_s[phase] = self.phase_s.get(phase, 0.0) + time.perf_counter() - t0
 
 
+def _dockings(routes: list[SolvedRoute]) -> int:
+    """Intermediate dockings of a plan's routes (the stops at a station)."""
+    return sum(1 for rt in routes for st in rt.stops if st.cage is None)
+
+
 def _solve(P: Problem, clock: Clock,
            budget: _Budget | None = None) -> tuple[list[SolvedRoute], float, str, int]:
     """Routes (one per ROV), lower bound (m), method and nodes explored (dense tables)."""
@@ -458,12 +472,14 @@ def _solve(P: Problem, clock: Clock,
     budget.timed("lower bound", t0)
     t0 = time.perf_counter()
     rest = clock.rest()  # the heuristic's shares are of the time the bound left
-    heur = Heuristic(P, rest, search_share=0.45 if obj is not None and obj.uses_max else 0.7)
+    by_max = obj is not None and obj.uses_max
+    heur = (Heuristic(P, rest, search_share=MAKESPAN_SEARCH_SHARE, polish_share=None)
+            if by_max else Heuristic(P, rest, search_share=0.7))
     routes = heur.run()
     nodes += heur.moves
     budget.stop("time limit", heur.stopped_in)
-    if obj is not None and obj.uses_max:  # the distance plan, then the makespan balanced
-        share = rest.at_share(0.7)
+    if obj is not None and by_max:  # the distance plan, then the makespan balanced
+        share = rest.at_share(MAKESPAN_BALANCE_SHARE)
         routes = balance_makespan(P, routes, obj, stop=lambda: clock.now() > share)
     budget.timed("heuristic", t0)
     t0 = time.perf_counter()
@@ -473,7 +489,8 @@ def _solve(P: Problem, clock: Clock,
         budget.objective_lower = obj.fleet_bound(P, lower)
         if obj.name == "makespan":  # the fleet's time shared evenly: travel, legs, helices
             budget.objective_lower = max(budget.objective_lower,
-                                         makespan_average_bound(P, obj, lower))
+                                         makespan_average_bound(P, obj, lower),
+                                         makespan_count_bound(P, obj, _dockings(routes), trips))
     budget.timed("lower bound", t0)
     return routes, lower, "heuristic", nodes
 
@@ -488,8 +505,12 @@ def _solve_scale(P: Problem, clock: Clock,
     budget.timed("scale heuristic", t0)
     t0 = time.perf_counter()
     lower = scale_bound(P, check=clock.over)
-    if budget.objective is not None:
-        budget.objective_lower = budget.objective.fleet_bound(P, lower)
+    obj = budget.objective
+    if obj is not None:
+        budget.objective_lower = obj.fleet_bound(P, lower)
+        if obj.name == "makespan":
+            budget.objective_lower = max(budget.objective_lower,
+                                         makespan_count_bound(P, obj, _dockings(routes)))
     budget.timed("lower bound", t0)
     return routes, lower, "scale", heur.moves
 
