@@ -306,3 +306,21 @@ def test_the_final_docking_soft_rule_is_kept_unless_it_costs_more_than_the_toler
     assert wider.optimal and wider.makespan_s <= wider.least_makespan_s + 20.0
     assert validate_plan(wider.plan, sc, intent).findings == ()
     assert wider.total_distance_m < default.total_distance_m - 10.0
+
+
+def test_a_time_limit_in_the_second_search_keeps_the_least_makespans_plan() -> None:
+    sc = builtin_scenario("farm-w7")
+    P = Problem(sc, MissionIntent.inspect_all(sc))
+    P.densify(lambda: None)
+    now = [0.0]
+    search = ExactSearch(P, Clock(100.0, lambda: now[0]), objective_model(P, "makespan"), 5.0)
+    search.build_tables()
+    combos = search.combos()
+    first = search._branch_and_bound(combos, search._objective_part_lower,
+                                     search._objective_aggregate, search._objective_score)
+    assert first is not None and search.complete
+    now[0] = 1000.0  # the deadline passes between the two searches
+    routes = search.least_distance_within(combos, first[0], _makespan(search, first[0]) + 5.0)
+    assert routes == first[0] and not search.complete and search.timed_out
+    assert search.capped_distance == pytest.approx(232.457, abs=1e-3)
+    assert search.capped_distance_lower < search.capped_distance  # nothing proven
