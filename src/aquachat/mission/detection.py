@@ -519,11 +519,12 @@ def _band_allowance(band: float) -> float:
 _BASELINE_DELAY_S = 2.0  # a declaration rolls the healthy baselines back this far, s
 _DECLARED_DRIFT = 0.05  # random walk of a declared degraded thruster's deficit, 1/sqrt(s)
 _DECLARED_PRIOR_STD = 0.3  # its prior std right after the declaration
+_KIND_Z = 2.576  # two-sided 99 % normal quantile: "failed" excluded before "degraded" is declared
 
 
 @njit(cache=True)
-def _motion_kernel(eta, nu, acc, e, e_prev, f_prev, ws, theta, pmat, minv_k, pv, q, r, pcap,
-                   mst, vc):
+def _motion_kernel(eta, nu, acc, e, e_prev, e_f, e_s, f_prev, ws, theta, pmat, minv_k, pv, q,
+                   r, pcap, mst, vc, band):
     # pragma: no cover - compiled
     """Kalman update of theta = [d_i - 1 (6), b_N, b_E, b_Z] from one measured acceleration
     (the slow estimator the baselines are learnt from). Writes the model's acceleration without
@@ -572,10 +573,15 @@ def _motion_kernel(eta, nu, acc, e, e_prev, f_prev, ws, theta, pmat, minv_k, pv,
             h[6] = pv[j * 6] * cy - pv[j * 6 + 1] * sy
             h[7] = pv[j * 6] * sy + pv[j * 6 + 1] * cy
             h[8] = pv[j * 6 + 2]
-            innov = acc[j] - 0.5 * (f_prev[j] + f_now[j])
+            pred = 0.5 * (f_prev[j] + f_now[j])
+            innov = acc[j] - pred
             for i in range(n):
                 innov -= h[i] * theta[i]
-            s = r[j]
+            # the residual noise of the no-fault filter (_glr_update): the lag band and the
+            # plant-error band are noise here too, or a start transient under a faster or
+            # slower lag than the model's is learnt as a thrust-coefficient error
+            s = r[j] + _model_error_variance(j, e_f, e_s, minv_k, theta, pred,
+                                             0.5 * (free_now[j] + free_prev[j]), band)
             for a in range(n):
                 acc_a = 0.0
                 for b in range(n):
@@ -589,6 +595,20 @@ def _motion_kernel(eta, nu, acc, e, e_prev, f_prev, ws, theta, pmat, minv_k, pv,
                     pmat[a, b] -= ka * ph[b]
     for i in range(6):
         f_prev[i] = f_now[i]
+
+
+@njit(cache=True)
+def _model_error_variance(j, e_f, e_s, minv_k, eff_minus_1, pred, free, band):
+    # pragma: no cover - compiled
+    """Extra residual variance of degree of freedom ``j`` ((m/s^2)^2 or (rad/s^2)^2) for what
+    the model does not know: half the spread of the thrusts the lag band predicts (``e_f``,
+    ``e_s``) through column ``j`` of ``M^-1 K`` at effectiveness ``1 + eff_minus_1``, and
+    ``band`` x (|predicted acceleration| + |acceleration without thrust|)."""
+    lag_u = 0.0
+    for i in range(e_f.shape[0]):
+        lag_u += abs(minv_k[j, i] * (1.0 + eff_minus_1[i])) * abs(e_f[i] - e_s[i])
+    band_u = band * (abs(pred) + abs(free))
+    return band_u * band_u + 0.25 * lag_u * lag_u
 
 
 @njit(cache=True)
@@ -826,6 +846,13 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
         return count
     i = best
     est = 1.0 - delta[i]
+    # "degraded" only once the evidence excludes "failed" (the deficit's standard error is
+    # delta / sqrt(glr)), or a second confirmation time later: a failure is declared while
+    # its deficit estimate still rises, and a first "degraded" just above fail_below would
+    # leave a dead thruster in the allocation until the refinement re-declares it
+    if (est >= fail_below and est - _KIND_Z * delta[i] / math.sqrt(glr[i]) < fail_below
+            and ctimer[i] < 2.0 * confirm - 1e-12):
+        return count
     if est < fail_below:
         kind[i] = 2
         health[i] = 0.0
@@ -1088,9 +1115,11 @@ class FaultDetector:
                     f"{nu_a.shape}, {acc.shape}, {eta_a.shape} and {np.shape(water)}"
                 )
             _motion_kernel(
-                eta_a, nu_a, acc, self._e, self._e_prev, self._f_prev, self._ws, self._theta,
-                self._pmat, self._minv_k, self._pv, self._q, self._r, self._pcap, self._mst,
+                eta_a, nu_a, acc, self._e, self._e_prev, self._e_f, self._e_s, self._f_prev,
+                self._ws, self._theta, self._pmat, self._minv_k, self._pv, self._q, self._r,
+                self._pcap, self._mst,
                 self._vc if water is None else np.ascontiguousarray(water, dtype=np.float64),
+                0.0,
             )
             _glr_update(
                 eta_a, acc, self._e, self._e_prev, self._e_f, self._e_s, self._ws, self._hv,
@@ -1189,7 +1218,7 @@ class FaultDetector:
     @property
     def baseline_learnt(self) -> NDArray[np.bool_]:
         """Per thruster (6,): whether the motion path trusts its learnt baseline yet."""
-        return self._bn >= self._dp[10]
+        return self._bn >= self._dp[9]
 
     @property
     def motion_effectiveness(self) -> NDArray[np.float64]:
