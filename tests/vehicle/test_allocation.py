@@ -8,6 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linprog, lsq_linear
 
+from _allocation_checks import assert_tilt_safe
 from aquachat.vehicle.allocation import (
     ThrustAllocator,
     allocate,
@@ -486,23 +487,10 @@ def test_general_matrix_with_redundant_thrusters() -> None:
 
 # ------------------------------------------------------------------ tilt-safe allocation (issue 11)
 def test_tilt_safe_allocation_keeps_moments_within_the_restoring_limit() -> None:
-    from aquachat.vehicle.allocation import restoring_moment_limits
-
-    lim = restoring_moment_limits(0.02, 11.26 * 9.81, 0.45)
     rng = np.random.default_rng(0)
     for faults in ((), (2,), (2, 5), (2, 4, 5)):
-        lo, hi = thrust_bounds(health_from_faults(faults))
-        plain = ThrustAllocator(BLUEROV2_K, lo, hi, (1, 1, 1, 0.01, 0.01, 1))
-        safe = ThrustAllocator(BLUEROV2_K, lo, hi, (1, 1, 1, 0.01, 0.01, 1), moment_limits=lim)
-        for _ in range(300):
-            tau = rng.normal(size=6) * np.array([25, 25, 15, 0, 0, 3])
-            u0, u = plain.solve(tau), safe.solve(tau)
-            assert np.all(u >= lo - 1e-12) and np.all(u <= hi + 1e-12)
-            m = BLUEROV2_K @ u
-            assert abs(m[3]) <= lim[0] * (1 + 1e-6) and abs(m[4]) <= lim[1] * (1 + 1e-6)
-            m0 = BLUEROV2_K @ u0
-            if abs(m0[3]) <= lim[0] and abs(m0[4]) <= lim[1]:
-                assert np.array_equal(u, u0)  # K u = tau kept where the tilt allows it
+        demands = [rng.normal(size=6) * np.array([25, 25, 15, 0, 0, 3]) for _ in range(300)]
+        assert_tilt_safe(faults, "uniform", demands)
 
 
 def test_tilt_safe_scales_the_horizontal_demand_first_and_keeps_heave() -> None:

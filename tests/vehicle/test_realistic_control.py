@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from _allocation_checks import TILT_WEIGHTS, assert_tilt_safe, tilt_limits
 from aquachat.guidance.trajectory import PolylineTrajectory
 from aquachat.vehicle.allocation import ThrustAllocator, restoring_moment_limits
 from aquachat.vehicle.conditions import RealisticConditions
@@ -14,7 +15,7 @@ from aquachat.vehicle.sim import TrackingTask, VehicleSpec
 from aquachat.vehicle.thruster_config import BLUEROV2_K, health_from_faults, thrust_bounds
 from aquachat.vehicle.thrusters import ThrusterParams
 
-WEIGHTS = (1.0, 1.0, 1.0, 0.01, 0.01, 1.0)
+WEIGHTS = TILT_WEIGHTS
 
 
 def test_axis_priority_cuts_only_the_axis_that_tilts() -> None:
@@ -42,21 +43,11 @@ def test_axis_priority_cuts_only_the_axis_that_tilts() -> None:
 
 @pytest.mark.parametrize("faults", [(), (2,), (2, 5), (2, 4, 5)])
 def test_axis_priority_keeps_every_moment_within_its_limit(faults: tuple[int, ...]) -> None:
-    lim = restoring_moment_limits(0.02, 11.26 * 9.81, 0.45)
-    lo, hi = thrust_bounds(health_from_faults(faults))
-    plain = ThrustAllocator(BLUEROV2_K, lo, hi, WEIGHTS)
-    safe = ThrustAllocator(BLUEROV2_K, lo, hi, WEIGHTS, moment_limits=lim,
-                           moment_priority="axis")
+    lim = tilt_limits()
     rng = np.random.default_rng(3)
-    for _ in range(200):
-        tau = rng.normal(size=6) * np.array([25, 25, 15, 0.5, 0, 3])
-        u0, u = plain.solve(tau), safe.solve(tau)
-        assert np.all(u >= lo - 1e-12) and np.all(u <= hi + 1e-12)
-        m = BLUEROV2_K @ u
-        assert abs(m[3]) <= lim[0] * (1 + 1e-6) and abs(m[4]) <= lim[1] * (1 + 1e-6)
-        m0 = BLUEROV2_K @ u0
-        if abs(m0[3]) <= lim[0] and abs(m0[4]) <= lim[1]:
-            assert np.array_equal(u, u0)
+    demands = [rng.normal(size=6) * np.array([25, 25, 15, 0.5, 0, 3]) for _ in range(200)]
+    safe = assert_tilt_safe(faults, "axis", demands)
+    for tau in demands:
         # one-sided limits: the narrowed side holds
         one = safe.solve_within(tau, np.array([lim[0], 0.2, lim[1], 0.1]))
         m1 = BLUEROV2_K @ one

@@ -650,29 +650,23 @@ def _tilt_axis_kernel(
             A, sw, tau, t, lo, hi, table, N, max_iter, K, mlim, pitch_axes, best
         )
         iters += it1
-        if s_pitch < 0.0:
-            xu, stu, itu, hs, zs = _tilt_safe_kernel(
-                A, sw, tau, lo, hi, table, N, max_iter, K, mlim
-            )
-            return xu, stu, iters + itu, hs, zs
-        if roll_bad:
-            t[1] = tau[1]
-            t[3] = tau[3]
-        xr, str_, itr = _kernel(A, sw, t, lo, hi, table, N, max_iter)
-        iters += itr
-        if str_ == 0 and _moments_ok(K, xr, mlim):
-            return xr, 0, iters, s_pitch, 1.0
-        roll_bad = True
-    if roll_bad:
+        if s_pitch >= 0.0:
+            if roll_bad:
+                t[1] = tau[1]
+                t[3] = tau[3]
+            xr, str_, itr = _kernel(A, sw, t, lo, hi, table, N, max_iter)
+            iters += itr
+            if str_ == 0 and _moments_ok(K, xr, mlim):
+                return xr, 0, iters, s_pitch, 1.0
+            roll_bad = True
+    if roll_bad and s_pitch >= 0.0:
         s_roll, it2 = _axis_bisection(
             A, sw, tau, t, lo, hi, table, N, max_iter, K, mlim, roll_axes, best
         )
         iters += it2
-        if s_roll < 0.0:
-            xu, stu, itu, hs, zs = _tilt_safe_kernel(
-                A, sw, tau, lo, hi, table, N, max_iter, K, mlim
-            )
-            return xu, stu, iters + itu, hs, zs
+    if s_pitch < 0.0 or s_roll < 0.0:  # even zeroing the axis tilts too much: scale uniformly
+        xu, stu, itu, hs, zs = _tilt_safe_kernel(A, sw, tau, lo, hi, table, N, max_iter, K, mlim)
+        return xu, stu, iters + itu, hs, zs
     return best, 0, iters, min(s_pitch, s_roll), 1.0
 
 
