@@ -91,6 +91,33 @@ def test_facing_speed_limit_solves_the_surge_drag():
     assert 0.45 < v < 0.55  # 13.2 N of surge against 1.3 x the surge drag
 
 
+def test_the_pitched_body_s_heave_drag_lowers_the_f25_facing_limit():
+    """Holding X pitches the body (M = 0.072 X), the water crosses it and thruster 6 must
+    hold that heave drag too, which rolls an F2,5 vehicle: its limit drops from 0.49 to
+    0.37-0.40 m/s; a healthy vehicle (two vertical thrusters) keeps its limit."""
+    zgw = PARAMS.z_g * PARAMS.weight
+    f25 = _report((2, 5))
+    plain = facing_speed_limit(f25, PARAMS, MARGIN)
+    coupled = facing_speed_limit(f25, PARAMS, MARGIN, restoring_moment_nm=zgw)
+    assert 0.35 < coupled < 0.40 < plain
+    healthy = _report(())
+    assert facing_speed_limit(healthy, PARAMS, MARGIN, restoring_moment_nm=zgw) == (
+        pytest.approx(facing_speed_limit(healthy, PARAMS, MARGIN)))
+    # at the limit: just below holds the surge drag with the heave load, just above does not
+    u = np.array(f25.by_name("surge+").thrust_n)
+    arm = abs((BLUEROV2_K[4] @ u) / (BLUEROV2_K[0] @ u))
+    assert arm == pytest.approx(0.072, abs=0.002)
+    for v, holds in ((coupled - 1e-3, True), (coupled + 1e-3, False)):
+        need = MARGIN * drag_to_hold(PARAMS, v)[0]
+        tilt = math.asin(arm * need / zgw)
+        heave = MARGIN * drag_to_hold(PARAMS, v * math.sin(tilt))[2]
+        lo, hi = thrust_bounds(health_from_faults((2, 5)))
+        entry = holding_authority(BLUEROV2_K, health_from_faults((2, 5)), lo, hi,
+                                  restoring_moment_nm=zgw, tilt_limit_rad=TILT,
+                                  heave_load_n=TRIM_N + heave, directions=4).by_name("surge+")
+        assert bool(entry.feasible and entry.available_n >= need) == holds
+
+
 @pytest.mark.parametrize(("direction", "expected"), [
     ((1.0, 0.0), 0.25),            # downstream: the cruise speed
     ((-1.0, 0.0), 0.19),           # upstream: 0.19 + 0.3 = 0.49 m/s through the water
@@ -115,8 +142,8 @@ def test_transit_holding_names_only_the_vehicle_that_cannot_hold():
     healthy = health_from_faults(())
     assert transit_holding(BLUEROV2_K, healthy, real) is None
     limit = transit_holding(BLUEROV2_K, health_from_faults((2, 5)), real)
-    assert limit is not None and limit == pytest.approx(
-        facing_speed_limit(_report((2, 5)), PARAMS, MARGIN))
+    assert limit is not None and limit == pytest.approx(facing_speed_limit(
+        _report((2, 5)), PARAMS, MARGIN, restoring_moment_nm=PARAMS.z_g * PARAMS.weight))
     assert transit_holding(BLUEROV2_K, health_from_faults((2, 5)),
                            RealisticConditions(tilt_limit=None)) is None
 

@@ -567,11 +567,25 @@ def helix_holding(
 
 
 def facing_speed_limit(report: AuthorityReport, params: BlueROV2Params,
-                       margin: float = 1.0) -> float:
+                       margin: float = 1.0, *,
+                       restoring_moment_nm: float | None = None) -> float:
     """Largest speed through the water (m/s) the vehicle of ``report`` holds facing along it
-    (nose into the relative water, the drag on surge alone): the root of
-    ``margin (|X_u| v + |X_|u|u|| v^2) = F_surge+`` with ``F_surge+`` the report's surge+ force
-    (0 when surge+ is infeasible).
+    (nose into the relative water, the drag on surge alone).
+
+    Without ``restoring_moment_nm``: the root of ``margin (|X_u| v + |X_|u|u|| v^2) =
+    F_surge+`` with ``F_surge+`` the report's surge+ force (0 when surge+ is infeasible).
+
+    With it, the pitch the surge force costs is counted too: the paper's ``K`` ties the pitch
+    moment to surge (``M = 0.072 X`` for any mix of thrusters 1-4; the ratio is read from the
+    surge+ solution's thrusts), so holding ``X`` pitches the body to ``theta = asin(M / z_g
+    W)``, the water then crosses it at ``w_r = v sin(theta)`` and the thrusters must also hold
+    ``margin`` times that heave drag (besides the report's heave load, both signs). With
+    thruster 5 out that heave thrust rolls the vehicle (``K = -0.072 Y - 0.111 Z``), so this
+    is what binds: for thrusters 2 and 5 failed, 0.3 m/s of trim band and the 0.45 rad tilt
+    limit the speed drops from 0.49 to about 0.37 m/s. The largest ``v`` whose surge drag
+    the LP (:func:`max_force_along` with that heave load) still holds, by bisection to 1e-4
+    m/s. The Munk pitch moment (``(Z_wdot - X_udot) u_r w_r``, 0.07 N m at 0.3 m/s) is not
+    counted.
 
     Parameters
     ----------
@@ -580,6 +594,8 @@ def facing_speed_limit(report: AuthorityReport, params: BlueROV2Params,
     params : BlueROV2Params
     margin : float
         Factor on the drag (> 0).
+    restoring_moment_nm : float, optional
+        ``z_g W`` (N m, > 0): count the pitch-induced heave drag.
     """
     if not margin > 0.0:
         raise ValueError(f"margin must be > 0, got {margin!r}")
@@ -588,8 +604,32 @@ def facing_speed_limit(report: AuthorityReport, params: BlueROV2Params,
     lin = -float(params.linear_damping[0])
     quad = -float(params.quadratic_damping[0])
     if quad == 0.0:
-        return force / lin if lin > 0.0 else math.inf
-    return (-lin + math.sqrt(lin * lin + 4.0 * quad * force)) / (2.0 * quad)
+        plain = force / lin if lin > 0.0 else math.inf
+    else:
+        plain = (-lin + math.sqrt(lin * lin + 4.0 * quad * force)) / (2.0 * quad)
+    if restoring_moment_nm is None or not entry.feasible or not math.isfinite(plain):
+        return plain
+    if not restoring_moment_nm > 0.0:
+        raise ValueError(f"restoring_moment_nm must be > 0, got {restoring_moment_nm!r}")
+    u = np.asarray(entry.thrust_n, dtype=np.float64)
+    surge = float(report.K[0] @ u)
+    arm = abs(float(report.K[_PITCH] @ u) / surge) if surge > 0.0 else 0.0
+
+    def holds(v: float) -> bool:
+        need = float(margin) * float(drag_to_hold(params, v)[0])
+        tilt = math.asin(min(1.0, arm * need / float(restoring_moment_nm)))
+        heave = float(margin) * float(drag_to_hold(params, v * math.sin(tilt))[2])
+        found = _worst_load(report.K, report.lower, report.upper, (1.0, 0.0, 0.0),
+                            report.moment_limit_nm, report.heave_load_n + heave, "")
+        return found.feasible and found.available_n >= need
+
+    lo, hi = 0.0, plain
+    if holds(hi):
+        return hi
+    while hi - lo > 1e-4:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if holds(mid) else (lo, mid)
+    return lo
 
 
 def transit_speed_limit(direction: ArrayLike, water_velocity: ArrayLike,
@@ -668,8 +708,8 @@ def preflight_holding(
         Per vehicle: ``failed_thrusters``, ``current_speed_mps``, ``margin``,
         ``heave_load_n``, ``moment_limit_nm``, ``holds`` (station in water from every
         horizontal direction), ``shortfalls`` and ``worst`` (:meth:`HoldingFinding.to_dict`),
-        ``facing_speed_limit_mps`` (:func:`facing_speed_limit`), and the helix keys above;
-        empty without a tilt limit (no bound to check).
+        ``facing_speed_limit_mps`` (:func:`facing_speed_limit` with the pitch-induced heave
+        drag), and the helix keys above; empty without a tilt limit (no bound to check).
     """
     if conditions.tilt_limit is None:
         return {}
@@ -691,7 +731,9 @@ def preflight_holding(
             "holds": check.holds,
             "shortfalls": [f.to_dict() for f in check.shortfalls],
             "worst": check.worst().to_dict(),
-            "facing_speed_limit_mps": round(facing_speed_limit(report, model, margin), 4),
+            "facing_speed_limit_mps": round(_cached_facing(
+                _key(K), _key(health), model.z_g * model.weight, float(conditions.tilt_limit),
+                trim, model, margin), 4),
         }
         if helix_speed_mps is not None:
             helix = _cached_helix(_key(K), _key(health), model.z_g * model.weight,
@@ -735,6 +777,15 @@ def _cached_helix(K: tuple[tuple[float, ...], ...], health: tuple[tuple[float, .
                          margin, ccw=ccw)
 
 
+@functools.lru_cache(maxsize=64)
+def _cached_facing(K: tuple[tuple[float, ...], ...], health: tuple[tuple[float, ...], ...],
+                   restoring_moment_nm: float, tilt_limit_rad: float, heave_load_n: float,
+                   params: BlueROV2Params, margin: float) -> float:
+    """:func:`facing_speed_limit` with the pitch-induced heave drag, cached per input."""
+    report = _cached_report(K, health, restoring_moment_nm, tilt_limit_rad, heave_load_n)
+    return facing_speed_limit(report, params, margin, restoring_moment_nm=restoring_moment_nm)
+
+
 def authority_report(K: ArrayLike, health: ArrayLike, conditions: RealisticConditions,
                      params: BlueROV2Params | None = None) -> AuthorityReport | None:
     """The :func:`holding_authority` report :func:`preflight_holding` uses for one vehicle
@@ -754,10 +805,10 @@ def transit_holding(K: ArrayLike, health: ArrayLike, conditions: RealisticCondit
     None when it holds station in the surface current from every horizontal direction
     (:func:`can_hold` with :func:`preflight_holding`'s margin and heave load, or no tilt limit
     to check): it faces along its path. Otherwise the largest speed through the water it
-    holds nose first (:func:`facing_speed_limit`, m/s): its transits are flown nose into the
-    relative water (:class:`~aquachat.guidance.trajectory.WaterHeadingTrajectory`) at a
-    ground speed that keeps the speed through the water within it
-    (:func:`transit_speed_limit`).
+    holds nose first (:func:`facing_speed_limit` with the pitch-induced heave drag, m/s): its
+    transits are flown nose into the relative water
+    (:class:`~aquachat.guidance.trajectory.WaterHeadingTrajectory`) at a ground speed that
+    keeps the speed through the water within it (:func:`transit_speed_limit`).
 
     Parameters
     ----------
@@ -775,7 +826,10 @@ def transit_holding(K: ArrayLike, health: ArrayLike, conditions: RealisticCondit
     margin = 1.0 + conditions.model_error
     if can_hold(report, model, conditions.water.speed, margin).holds:
         return None
-    return facing_speed_limit(report, model, margin)
+    trim = conditions.model_error * NET_BUOYANCY_SCALE * model.weight
+    assert conditions.tilt_limit is not None
+    return _cached_facing(_key(K), _key(health), model.z_g * model.weight,
+                          float(conditions.tilt_limit), trim, model, margin)
 
 
 def _thrusters(entry: Mapping[str, object]) -> str:
