@@ -52,8 +52,11 @@ a thrust deficit). Each thruster's column of the allocation matrix ``K`` identif
 1. Baselines (the thrust-per-rpm^2 error, +-30 % in the robust benchmark): a 9-state Kalman
    filter on ``[d_1 - 1, ..., d_6 - 1, b_N, b_E, b_Z]`` (prior ``effectiveness_prior_std``, slow
    random walks; the force's random walk follows the gusts the controller answers, so the
-   closed loop does not bias ``d``). While no thruster is suspect each healthy thruster's
-   baseline is its estimate ``d_i``; it is trusted after ``baseline_learn_s`` of excited samples.
+   closed loop does not bias ``d``; its residual noise is widened by the lag band and the
+   plant-error band exactly as the detection filter's below, or the start transient of a
+   thruster faster or slower than the model's lag is learnt as a coefficient error, up to
+   +50 %). While no thruster is suspect each healthy thruster's baseline is its estimate
+   ``d_i`` with its standard deviation ``s_i``.
 2. Detection: a no-fault Kalman filter with ``eff = baseline x declared health`` (states: ``b``
    as a random walk, and the deficits of declared degraded thrusters, refined) and, on its
    innovations, Willsky and Jones' generalised likelihood ratio of "thruster i lost ``delta_i``
@@ -62,14 +65,20 @@ a thrust deficit). Each thruster's column of the allocation matrix ``K`` identif
    the filter's response is propagated, so a force the filter absorbs is not evidence and a
    step is told from a gust. ``glr_i`` (chi^2 units) is the best over the onsets.
 3. Isolation and confirmation: a candidate has ``glr_i >= glr_threshold``, ``delta_i`` at least
-   the allowance (``motion_relative_threshold`` against a trusted baseline, else
-   ``motion_deficit_threshold``), at least ``motion_min_deficit_n`` N of missing thrust, and
+   the allowance (``motion_relative_threshold`` once the baseline has ``baseline_learn_s`` of
+   excited samples; before that ``baseline_z`` x ``s_i / d_i``, between
+   ``motion_relative_threshold`` and ``motion_deficit_threshold``: a baseline error is a
+   deficit the motion shows; ``motion_deficit_threshold`` while a baseline relearns after a
+   declaration), at least ``motion_min_deficit_n`` N of missing thrust, and
    leads every other healthy thruster's ratio by ``glr_isolation`` (the innovations' direction
    names one column of ``K``; the pairs whose moments are alike, 1/2, 3/4 and 5/6 with opposite
    thrusts, are told apart by the force, so they wait for it). It must stay the one candidate
    ``motion_confirm_s`` (one that stops being one after half of that is withdrawn: a
    :class:`Withdrawal`); none for ``motion_holdoff_s`` after any declaration. Declared
-   ``failed`` when ``1 - delta_i < fail_below``, else ``degraded`` with health ``1 - delta_i``.
+   ``failed`` when ``1 - delta_i < fail_below``, else ``degraded`` with health ``1 - delta_i``
+   once the evidence excludes ``failed`` at 99 % (``delta_i``'s standard error is
+   ``delta_i / sqrt(glr_i)``: a failure is confirmed while its deficit estimate still rises),
+   or one more ``motion_confirm_s`` later.
 4. After a declaration the signatures restart, the declared thruster's Kalman effectiveness
    restarts at its declared health (it refines the health; re-declared ``failed`` below
    ``fail_below``, withdrawn when the deficit stays below half the allowance for
@@ -200,7 +209,9 @@ class DetectorParams:
         before it declares (0 < value < 1; with ``glr_threshold``, ``glr_isolation`` and
         ``motion_confirm_s``).
     baseline_learn_s : float
-        Well-determined time a thruster needs before its baseline is trusted, s.
+        Excited time a thruster needs before its baseline is trusted to
+        ``motion_relative_threshold``, s (before it, and while it relearns after a
+        declaration, see ``baseline_z``).
     glr_window_s, glr_onset_step_s : float
         The generalised likelihood ratio tests fault onsets on a grid: one candidate onset
         every ``glr_onset_step_s``, each kept for ``glr_window_s`` (the longest evidence), s.
@@ -223,6 +234,11 @@ class DetectorParams:
         and the relative allowance is at least ``band + 0.1`` (in steady motion a thrust
         deficit within the band looks like a drag error). 0 (default) trusts the vehicle model
         (the thrusters' lag and coefficient are still unknown: lag band, learnt baselines).
+    baseline_z : float
+        Before ``baseline_learn_s``, the relative allowance is ``baseline_z`` standard
+        deviations of the baseline's Kalman estimate (within ``[motion_relative_threshold,
+        motion_deficit_threshold]``); after a declaration, until the healthy baselines have
+        relearnt, ``motion_deficit_threshold``.
     withdraw_s : float
         A hypothesis (a deficit not yet confirmed) is withdrawn as soon as the deficit is gone;
         a declared *degraded* thruster whose deficit stays gone (effectiveness above
@@ -261,6 +277,7 @@ class DetectorParams:
     glr_threshold: float = 30.0
     glr_isolation: float = 10.0
     plant_error_band: float = 0.0
+    baseline_z: float = 3.0
 
     def __post_init__(self) -> None:
         for name in (
@@ -290,6 +307,7 @@ class DetectorParams:
             "plant_error_band",
             "motion_min_deficit_n",
             "glr_min_age_s",
+            "baseline_z",
         ):
             _finite_positive("DetectorParams", name, getattr(self, name), allow_zero=True)
         for name in ("current_noise_a", "rpm_noise"):
@@ -713,8 +731,8 @@ def _glr_update(eta, acc, e, e_prev, e_f, e_s, ws, hv, xk, pk, qk, sig, ssum, is
 
 
 @njit(cache=True)
-def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn, theta, pmat,
-                snap, ctimer, wtimer, glr, delta, lo, hi, dp, mst, new, wd):
+def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn, bsd, theta,
+                pmat, snap, ctimer, wtimer, glr, delta, lo, hi, dp, mst, new, wd):
     # pragma: no cover - compiled
     """Hypotheses and declarations of the motion path; returns the number of new ones.
 
@@ -739,12 +757,10 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
     """
     nt = kind.shape[0]
     nc = sig.shape[0]
-    thr_abs = dp[0]
     hmin = dp[1]
     confirm = dp[2]
     dt = dp[3]
     fail_below = dp[4]
-    thr_rel = dp[8]
     h_iso = dp[11]
     for i in range(nt):
         glr[i] = 0.0
@@ -766,7 +782,7 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
         wd[i] = 0
         if kind[i] != 0:
             continue
-        allowance = thr_rel if bn[i] >= dp[9] else thr_abs
+        allowance = _allowance(i, bn, base, bsd, dp)
         if glr[i] >= 0.5 * hmin and delta[i] >= 0.5 * allowance:
             suspect = True
         if glr[i] < hmin or delta[i] < allowance or delta[i] * abs(e[i]) * base[i] < dp[13]:
@@ -782,7 +798,7 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
     for i in range(nt):
         d = 1.0 + theta[i]
         if kind[i] == 1 and source[i] == 2:
-            thr = thr_rel if bn[i] >= dp[9] else thr_abs
+            thr = _allowance(i, bn, base, bsd, dp)
             if d / base[i] < fail_below:  # the refined estimate says failed
                 ctimer[i] += dt
                 if ctimer[i] >= confirm - 1e-12:
@@ -828,6 +844,8 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
         for i in range(nt):
             if kind[i] == 0:
                 base[i] = min(max(1.0 + theta[i], 0.3), 2.0)
+                if bsd[i] >= 0.0:
+                    bsd[i] = math.sqrt(pmat[i, i])
                 if abs(e[i]) >= dp[12]:
                     bn[i] += 1.0
     for i in range(nt):
@@ -867,6 +885,21 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
     ctimer[i] = 0.0
     mst[1] = dp[5]
     return count + 1
+
+
+@njit(cache=True)
+def _allowance(i, bn, base, bsd, dp):
+    # pragma: no cover - compiled
+    """The least relative deficit thruster ``i`` must show to be declared: ``thr_rel`` once
+    its baseline has ``n_learn`` excited samples (``bn``); before that ``baseline_z`` standard
+    deviations of the learnt baseline (``bsd / base``: a baseline error is a deficit the
+    motion shows from the start), within ``[thr_rel, thr_abs]``; ``thr_abs`` while the
+    baseline relearns after a declaration (``bsd`` set to -1: the load moved)."""
+    if bn[i] >= dp[9]:
+        return dp[8]
+    if bsd[i] < 0.0:
+        return dp[0]
+    return min(dp[0], max(dp[8], dp[15] * bsd[i] / base[i]))
 
 
 @njit(cache=True)
@@ -995,6 +1028,7 @@ class FaultDetector:
                 params.min_command_n,
                 params.motion_min_deficit_n,
                 params.glr_min_age_s,
+                params.baseline_z,
             ]
         )
         self._prior_std = params.effectiveness_prior_std
@@ -1010,6 +1044,7 @@ class FaultDetector:
         self._wtimer_m = np.zeros(n)
         self._base = np.ones(n)
         self._bn = np.zeros(n)
+        self._bsd = np.full(n, self._prior_std)
         self._withdrawals: list[Withdrawal] = []
         self._rho = np.ones(n)
         self._timer = np.zeros(n)
@@ -1129,7 +1164,8 @@ class FaultDetector:
             )
             cm = _glr_decide(
                 self._sig, self._ssum, self._isum, self._age, self._xk, self._pk, self._e,
-                self._kind, self._source, self._health, self._base, self._bn, self._theta,
+                self._kind, self._source, self._health, self._base, self._bn, self._bsd,
+                self._theta,
                 self._pmat, self._snap, self._mtimer, self._wtimer_m, self._glr, self._delta,
                 self._lo, self._hi, self._dp, self._mst, self._new_m, self._wd_m,
             )
@@ -1190,6 +1226,7 @@ class FaultDetector:
                 _hold_deficit(self._xk, self._pk, i, 0.0)
             self._qk[i] = _DECLARED_DRIFT**2 * self.dt if refine else 0.0
         self._bn[self._kind == 0] = 0.0
+        self._bsd[self._kind == 0] = -1.0  # relearning: the absolute allowance until learnt
 
     def _record_withdrawals(self, t: float, wd: NDArray[np.int64]) -> None:
         """Append a :class:`Withdrawal` per nonzero entry of ``wd`` (1: a degraded declaration,
