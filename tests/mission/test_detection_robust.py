@@ -241,3 +241,79 @@ def test_whole_plant_error_within_the_band_gives_no_false_alarm() -> None:
     )
     d = out.true_detection
     assert d is not None and d.thruster == 2 and d.kind == "failed" and out.false_alarms == ()
+
+
+def _benchmark_run(seed: int, index: int, fault: FaultCase | None, on_step=None):
+    """Run ``index`` of the robust benchmark's batch of ``seed`` (its plant, current, helix,
+    biases), without telemetry, with ``fault`` instead of the batch's."""
+    from aquachat.bench.detection import robust_conditions, robust_run_rng
+
+    run_rng = robust_run_rng(np.random.default_rng(seed), index)
+    return run_detection_case(
+        fault, run_rng, esc="none", on_step=on_step, **robust_conditions(run_rng)
+    )
+
+
+def test_fast_lag_start_transient_is_not_learnt_as_a_coefficient_error() -> None:
+    """The benchmark's fault-free run 48 of seed 0, where thruster 3 (lag 0.14 s against the
+    model's 0.2 s, thrust coefficient 1.049) was declared degraded at 17.6 s: its start
+    transient had been learnt as a coefficient of 1.53 (1 s) and 1.23 (10 s, 3.7 standard
+    deviations off), and the baselines froze there. Its baseline now stays within 0.1 and 3
+    standard deviations of the coefficient, and nothing is declared in the 40 s."""
+    seen: dict[float, tuple[float, float]] = {}
+
+    def record(t: float, det: FaultDetector, phys: object) -> None:
+        if any(abs(t - x) < 1e-9 for x in (1.0, 5.0, 10.0)):
+            seen[round(t)] = (det.motion_effectiveness[2], det.motion_effectiveness_std[2])
+
+    out = _benchmark_run(0, 48, None, record)
+    assert out.detections == ()
+    assert sorted(seen) == [1, 5, 10]
+    for est, std in seen.values():
+        err = abs(est - 1.0489401)
+        assert err < 0.1 and err < 3.0 * std, seen
+
+
+@pytest.mark.parametrize("health", [0.6, 0.0])
+def test_same_run_with_a_fault_on_that_thruster_is_found(health: float) -> None:
+    """The other side of that run: a degraded 0.6 prop or a failure of thruster 3 at 25 s is
+    declared within 1 s, of the right kind, and no other thruster."""
+    out = _benchmark_run(0, 48, FaultCase(3, 25.0, health))
+    d = out.true_detection
+    assert d is not None and d.kind == ("failed" if health == 0.0 else "degraded")
+    assert out.delay_s is not None and out.delay_s < 1.0
+    assert out.false_alarms == ()
+
+
+def test_allowance_of_an_unlearnt_baseline_follows_its_standard_deviation() -> None:
+    """The relative deficit a thruster must show: 0.12 once learnt, 3 standard deviations of
+    its baseline before (within [0.12, 0.5]), 0.5 while it relearns after a declaration."""
+    from aquachat.mission.detection import _allowance
+
+    det = FaultDetector(DetectorParams(), DT)
+    dp = det._dp
+    n_learn = dp[9]
+    bn = np.array([n_learn, 0.0, 0.0, 0.0, 0.0, 0.0])
+    base = np.array([1.0, 1.0, 1.2, 1.0, 1.0, 1.0])
+    bsd = np.array([0.3, 0.039, 0.06, 0.041, 0.2, -1.0])
+    got = [_allowance(i, bn, base, bsd, dp) for i in range(6)]
+    assert got[0] == pytest.approx(0.12)  # learnt: the relative threshold, whatever its std
+    assert got[1] == pytest.approx(0.12)  # 3 x 0.039 = 0.117 < 0.12
+    assert got[2] == pytest.approx(0.15)  # 3 x 0.06 / 1.2
+    assert got[3] == pytest.approx(0.123)  # just above the relative threshold
+    assert got[4] == pytest.approx(0.5)  # 0.6 capped at the absolute threshold
+    assert got[5] == pytest.approx(0.5)  # relearning after a declaration
+
+
+def test_lightly_loaded_thruster_degraded_before_its_baseline_is_learnt() -> None:
+    """The benchmark's degraded 0.6 run 31 of seed 0 (thruster 2, 0.2-1 N before its onset at
+    26.0 s, so its baseline never had 10 s of excited samples): the fault was missed under the
+    absolute allowance 0.5 (its deficit estimate stayed near 0.3); with the allowance from the
+    baseline's standard deviation it is declared degraded, and nothing else is."""
+    from aquachat.bench.detection import evaluate_robust
+
+    out = evaluate_robust(0.6, 32, np.random.default_rng(0), esc="none", only=[31]).outcomes[0]
+    assert out.fault == FaultCase(2, out.fault.at_s, 0.6) and 25.9 < out.fault.at_s < 26.0
+    d = out.true_detection
+    assert d is not None and d.kind == "degraded" and 0.5 < d.health_estimate < 0.85
+    assert out.false_alarms == ()

@@ -40,6 +40,8 @@ __all__ = [
     "RunOutcome",
     "evaluate_detection",
     "evaluate_robust",
+    "robust_conditions",
+    "robust_run_rng",
     "run_detection_case",
 ]
 
@@ -342,14 +344,21 @@ def _seeded_batch(
     n_runs: int,
     rng: np.random.Generator,
     draw: Callable[[np.random.Generator], dict[str, Any]],
+    only: Sequence[int] | None = None,
     **fixed: Any,
 ) -> DetectionStats:
     """``n_runs`` runs of :func:`run_detection_case`, each on its own generator seeded from
     ``rng``: ``draw(run_rng)`` gives the run's fault and drawn conditions (keyword arguments of
-    :func:`run_detection_case`, ``"fault"`` among them), ``fixed`` the rest."""
+    :func:`run_detection_case`, ``"fault"`` among them), ``fixed`` the rest; with ``only``, just
+    the runs of those 0-based indices (each the same run as in the whole batch)."""
+    keep = None if only is None else {int(k) for k in only}
+    if keep is not None and not all(0 <= k < n_runs for k in keep):
+        raise ValueError(f"run indices {sorted(keep)} are outside the limit 0..{n_runs - 1}")
     outcomes = []
-    for _ in range(int(n_runs)):
+    for k in range(int(n_runs)):
         run_rng = np.random.default_rng(rng.integers(2**63))
+        if keep is not None and k not in keep:
+            continue
         drawn = draw(run_rng)
         fault = drawn.pop("fault")
         outcomes.append(run_detection_case(fault, run_rng, **drawn, **fixed))
@@ -618,6 +627,40 @@ def evaluate_detection(
     )
 
 
+def robust_run_rng(rng: np.random.Generator, index: int) -> np.random.Generator:
+    """The generator of run ``index`` (0-based) of a batch seeded by ``rng``
+    (:func:`evaluate_robust`, :func:`evaluate_detection`); advances ``rng`` past it."""
+    if int(index) != index or index < 0:
+        raise ValueError(f"robust_run_rng index = {index!r} must be an integer >= 0")
+    for _ in range(int(index)):
+        rng.integers(2**63)
+    return np.random.default_rng(rng.integers(2**63))
+
+
+def robust_conditions(
+    run_rng: np.random.Generator,
+    *,
+    fraction: float = 0.3,
+    hydro_fraction: float = 0.0,
+    degraded_reads: Literal["thrust", "command"] = "command",
+    max_current_n: float = 5.0,
+    gust_std_n: float = 1.0,
+) -> dict[str, Any]:
+    """One run's drawn conditions of :func:`evaluate_robust` (before its fault), as keyword
+    arguments of :func:`run_detection_case`: the plant's thrusters
+    (:meth:`ThrusterParams.perturbed` by ``fraction``), its vehicle
+    (:meth:`BlueROV2Params.perturbed` by ``hydro_fraction``; None when 0), ESC current biases,
+    the helix and the current, drawn from ``run_rng`` in that order."""
+    plant_thr = ThrusterParams().perturbed(run_rng, fraction)
+    plant = BlueROV2Params().perturbed(run_rng, hydro_fraction) if hydro_fraction else None
+    tel = TelemetryModel.with_random_bias(run_rng, degraded_reads=degraded_reads)
+    traj, current = _random_course(run_rng, max_current_n, gust_std_n)
+    return {
+        "telemetry": tel, "trajectory": traj, "current": current, "plant": plant,
+        "plant_thrusters": plant_thr,
+    }
+
+
 def evaluate_robust(
     health: float | None,
     n_runs: int,
@@ -633,6 +676,7 @@ def evaluate_robust(
     gust_std_n: float = 1.0,
     params: DetectorParams | None = None,
     dt: float = 0.02,
+    only: Sequence[int] | None = None,
 ) -> DetectionStats:
     """A seeded batch of helix runs whose plant thrusters differ from the detector's model.
 
@@ -665,6 +709,9 @@ def evaluate_robust(
         Onset window, s.
     fraction, hydro_fraction : float
         Relative model error of the thrusters (lag, thrust coefficient) and of the vehicle.
+    only : sequence of int, optional
+        Fly only these runs of the batch (0-based; each the same run as in the whole batch),
+        e.g. to look at one benchmark run again.
 
     Returns
     -------
@@ -680,19 +727,16 @@ def evaluate_robust(
         )
 
     def draw(run_rng: np.random.Generator) -> dict[str, Any]:
-        plant_thr = ThrusterParams().perturbed(run_rng, fraction)
-        plant = BlueROV2Params().perturbed(run_rng, hydro_fraction) if hydro_fraction else None
-        tel = TelemetryModel.with_random_bias(run_rng, degraded_reads=degraded_reads)
-        traj, current = _random_course(run_rng, max_current_n, gust_std_n)
+        drawn = robust_conditions(
+            run_rng, fraction=fraction, hydro_fraction=hydro_fraction,
+            degraded_reads=degraded_reads, max_current_n=max_current_n, gust_std_n=gust_std_n,
+        )
         fault = None
         if health is not None:
             thr = int(run_rng.integers(1, N_THRUSTERS + 1))
             fault = FaultCase(thr, float(run_rng.uniform(lo_s, hi_s)), float(health))
-        return {
-            "fault": fault, "telemetry": tel, "trajectory": traj, "current": current,
-            "plant": plant, "plant_thrusters": plant_thr,
-        }
+        return {"fault": fault, **drawn}
 
     return _seeded_batch(
-        n_runs, rng, draw, duration_s=duration_s, params=params, dt=dt, esc=esc
+        n_runs, rng, draw, only, duration_s=duration_s, params=params, dt=dt, esc=esc
     )
