@@ -55,6 +55,7 @@ __all__ = [
     "check_faults",
     "holding_check",
     "holding_intent",
+    "holding_stations",
     "interpret_instruction",
     "load_scenario",
     "plan",
@@ -788,6 +789,105 @@ def holding_intent(world: Scenario, config: MissionConfig,
         if extra:
             forbidden[rov] = forbidden.get(rov, ()) + extra
     return base.model_copy(update={"forbidden": forbidden}), tuple(reasons.values())
+
+
+def holding_stations(world: Scenario, config: MissionConfig, plan: Plan,
+                     intent: MissionIntent | None) -> tuple[Plan, tuple[str, ...]]:
+    """The plan with the final stations of the ROVs that cannot hold the water on their side
+    chosen for the current, and why (realistic conditions; else ``plan`` unchanged).
+
+    Such an ROV (:func:`~aquachat.vehicle.authority.transit_holding` not None) flies its
+    transits nose into the water at the ground speed that keeps its speed through the water
+    within what it holds (:func:`~aquachat.vehicle.authority.transit_speed_limit`): upstream
+    that is a crawl, long exposed to the water. Each such ROV's final station may be swapped
+    with another ROV's final station or replaced by an unused one; the choice minimising those
+    ROVs' final legs in time (straight line from the leg's start at the held ground speed)
+    is kept when it is shorter by more than 1 s and the validator accepts the plan against
+    ``intent``. The planner's objective does not see this (it times every ROV at the cruise
+    speed).
+    """
+    import math
+    from dataclasses import replace as _replace
+
+    import numpy as np
+
+    from aquachat.planning.plan import MoveTo
+    from aquachat.planning.validator import validate_plan
+    from aquachat.vehicle.authority import transit_holding, transit_speed_limit
+
+    if config.conditions != "realistic":
+        return plan, ()
+    cruise = min(config.cruise_speed, config.realistic.transit_speed or config.cruise_speed)
+    water = np.asarray(config.realistic.water.velocity, dtype=float)[:2]
+    weak = {r.id: lim for r in world.rovs
+            if (lim := transit_holding(r.K, r.health_factors, config.realistic)) is not None}
+    finals = {rid: rp.actions[-1] for rid, rp in plan.rovs.items()
+              if rp.actions and isinstance(rp.actions[-1], MoveTo) and rp.actions[-1].is_docking}
+    stations = {st.id: st for st in world.docking_stations}
+
+    def leg_start(rid: str) -> tuple[float, float]:
+        moves = [a for a in plan.rovs[rid].actions[:-1] if isinstance(a, MoveTo)]
+        if moves:
+            return moves[-1].x, moves[-1].y
+        pos = world.rov_by_id[rid].position
+        return float(pos[0]), float(pos[1])
+
+    def leg(rid: str, station: str) -> tuple[float, float | None]:
+        x0, y0 = leg_start(rid)
+        st = stations[station]
+        d = (st.x - x0, st.y - y0)
+        return math.hypot(*d), transit_speed_limit(d, water, weak[rid], cruise)
+
+    def cost(choice: dict[str, str]) -> float:
+        total = 0.0
+        for rid in weak:
+            if rid in choice:
+                dist, speed = leg(rid, choice[rid])
+                total += math.inf if speed is None else dist / speed
+        return total
+
+    base = {rid: a.target for rid, a in finals.items()}
+    candidates = []
+    for rid in (r for r in weak if r in base):
+        for other in stations:
+            if other == base[rid]:
+                continue
+            choice = dict(base)
+            holder = next((o for o, s in base.items() if s == other and o != rid), None)
+            choice[rid] = other
+            if holder is not None:
+                choice[holder] = base[rid]
+            candidates.append(choice)
+    best, best_cost, plan_out = base, cost(base), plan
+    for choice in sorted(candidates, key=cost):
+        if not cost(choice) < best_cost - 1.0:
+            break
+        rovs = {}
+        for rid, rp in plan.rovs.items():
+            if rid in choice and choice[rid] != base[rid]:
+                st = stations[choice[rid]]
+                rovs[rid] = _replace(rp, actions=rp.actions[:-1] + (
+                    MoveTo(st.id, float(st.x), float(st.y), 0.0),))
+            else:
+                rovs[rid] = rp
+        trial = _replace(plan, rovs=rovs)
+        if validate_plan(trial, world, intent).valid:
+            best, best_cost = choice, cost(choice)
+            plan_out = trial
+            break
+    if best is base:
+        return plan, ()
+    reasons = []
+    for rid in weak:
+        if rid in best and best[rid] != base[rid]:
+            (d0, s0), (d1, s1) = leg(rid, base[rid]), leg(rid, best[rid])
+            t0 = "no holdable speed" if s0 is None else f"{d0:.1f} m at {s0:.2f} m/s"
+            reasons.append(
+                f"{rid} cannot hold the {float(np.linalg.norm(water)):.2f} m/s current on its "
+                f"side and flies nose into it at most {weak[rid]:.2f} m/s through the water: "
+                f"it docks at {best[rid]} ({d1:.1f} m at {s1:.2f} m/s over the ground) "
+                f"instead of {base[rid]} ({t0})")
+    return plan_out, tuple(reasons)
 
 
 def _holding_summary(world: Scenario, config: MissionConfig) -> dict[str, Any]:

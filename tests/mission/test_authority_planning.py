@@ -178,3 +178,30 @@ def test_realistic_paths_keep_the_inspection_standoff_where_they_can(crab_run):
         margin = min(REALISTIC_PATH_MARGIN_M, float(ends.min()) - 0.01)
         assert np.all(point_clearance(w[1:-1], obstacles) >= margin - 1e-6), p.target
 
+
+
+def test_the_rov_that_cannot_hold_sideways_docks_where_the_current_lets_it():
+    """paper-final: the makespan plan sends ROV2 18 m upstream to docking_station_1, which it
+    holds only at 0.08 m/s over the ground; docking_station_2 (15 m across the current) it
+    makes at 0.25 m/s, so the final stations are swapped and the plan stays valid."""
+    world = api.load_scenario("paper-final")
+    held, _ = api.holding_intent(world, REALISTIC, None)
+    planned = api.plan("Inspect all fish nets", world, intent=held, time_limit_s=5.0)
+    assert planned.plan is not None
+    assert planned.plan.rovs["ROV2"].actions[-1].target == "docking_station_1"
+    plan, (why,) = api.holding_stations(world, REALISTIC, planned.plan, held)
+    assert plan.rovs["ROV2"].actions[-1].target == "docking_station_2"
+    assert plan.rovs["ROV1"].actions[-1].target == "docking_station_1"
+    assert plan.rovs["ROV1"].actions[:-1] == planned.plan.rovs["ROV1"].actions[:-1]
+    assert validate_plan(plan, world, held).valid
+    for part in ("ROV2", "0.30 m/s", "0.38 m/s", "docking_station_2", "0.25 m/s", "0.08 m/s"):
+        assert part in why, why
+    assert api.holding_stations(world, MissionConfig(), planned.plan, held) == (
+        planned.plan, ())
+
+
+def test_healthy_fleets_keep_their_stations():
+    world = tiny_world()
+    plan = visit_plan(world, {"ROV1": (["cage_1"], "docking_station_1"),
+                              "ROV2": (["cage_2"], "docking_station_2")})
+    assert api.holding_stations(world, REALISTIC, plan, None) == (plan, ())

@@ -44,6 +44,7 @@ from aquachat.cli.plan import MakespanToleranceOpt, ObjectiveOpt, objective_line
 
 if TYPE_CHECKING:
     from aquachat.api import MissionRun
+    from aquachat.approaches.base import PlanResult
     from aquachat.mission.config import MissionConfig, RunConfig
     from aquachat.world.models import Scenario
 
@@ -206,6 +207,20 @@ def _warn_holding(world: Scenario, settings: MissionConfig) -> None:
                 err.print(f"warning: {text}", markup=False, highlight=False, soft_wrap=True)
 
 
+def _holding_plan(world: Scenario, settings: MissionConfig, planned: PlanResult) -> PlanResult:
+    """The planned result with the final stations of ROVs that cannot hold the water on their
+    side chosen for the current (:func:`aquachat.api.holding_stations`, validated again; the
+    reasons become notes); unchanged in ideal conditions or when nothing changes."""
+    from dataclasses import replace
+
+    assert planned.plan is not None
+    plan, reasons = api.holding_stations(world, settings, planned.plan, planned.intent)
+    if not reasons:
+        return planned
+    return replace(planned, plan=plan, report=api.validate(plan, world, intent=planned.intent),
+                   notes=planned.notes + reasons)
+
+
 def _holding_options(world: Scenario, settings: MissionConfig, instruction: str,
                      approach: str, options: dict[str, object]) -> None:
     """For the exact approach in realistic conditions: plan the intent without the ROVs that
@@ -344,6 +359,8 @@ def mission_cmd(
         print_approach_summary(planned)
         raise typer.Exit(1)
     assert planned.plan is not None and planned.report is not None
+    with api_errors():
+        planned = _holding_plan(world, settings.mission, planned)
     if planned.intent is not None:
         out.print(f"[bold]{world.id}[/]: {describe_intent(planned.intent, world)}", markup=True)
     print_plan(planned.plan, planned.report)
