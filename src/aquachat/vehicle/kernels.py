@@ -206,7 +206,7 @@ def _dyn_core(eta, nu, tau, pv, vcx, vcy, vcz, eta_dot, nu_dot):  # pragma: no c
     nu_dot[5] = nd5
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _mass_row(pv, o, u, v, w, p, q, r):  # pragma: no cover - compiled
     """``sum_j pv[o + j] x_j`` for ``x = [u, v, w, p, q, r]``, summed from 0.0 in index order
     (one row of a packed 6 x 6 matrix times a velocity)."""
@@ -307,7 +307,7 @@ def _dyn_scalars(phi, th, psi, u, v, w, p, q, r, t0, t1, t2, t3, t4, t5, pv, vcx
             _minv_row(pv, 30, rhs0, rhs1, rhs2, rhs3, rhs4, rhs5))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _minv_row(pv, o, x0, x1, x2, x3, x4, x5):  # pragma: no cover - compiled
     """``sum_j pv[o + j] x_j`` in index order (no leading 0.0: one row of ``M^-1 rhs``)."""
     return (pv[o] * x0 + pv[o + 1] * x1 + pv[o + 2] * x2 + pv[o + 3] * x3 + pv[o + 4] * x4
@@ -536,7 +536,7 @@ def pid_kernel(eta, nu, ref, integ, g, pv, vc, dt, sat, tau):  # pragma: no cove
     tau[5] = ff5 + _velocity_axis(3, nud5 - nu[5], integ, g, sat, dt)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _position_axis(k, e, ff, integ, g, sat, dt):  # pragma: no cover - compiled
     """Position loop of axis ``k`` (x, y, z, yaw): error ``e`` (m, rad), feed-forward ``ff``
     (m/s, rad/s); updates ``integ[k]`` unless ``sat[k]``; the desired rate (m/s, rad/s)."""
@@ -545,7 +545,7 @@ def _position_axis(k, e, ff, integ, g, sat, dt):  # pragma: no cover - compiled
     return ff + g[k] * e + g[4 + k] * integ[k]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _velocity_axis(a, ev, integ, g, sat, dt):  # pragma: no cover - compiled
     """Velocity loop of axis ``a`` (u, v, w, r): error ``ev`` (m/s, rad/s); updates
     ``integ[4 + a]`` unless ``sat[a]``; the force (N) or moment (N m) it demands."""
@@ -554,7 +554,7 @@ def _velocity_axis(a, ev, integ, g, sat, dt):  # pragma: no cover - compiled
     return g[24 + a] * (g[12 + a] * ev + g[16 + a] * integ[4 + a])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _minus_mass_row(pv, o, x0, x1, x2, x3, x4, x5):  # pragma: no cover - compiled
     """``0.0 - sum_j pv[o + j] x_j``, subtracted term by term in index order (N, N m)."""
     return (0.0 - pv[o] * x0 - pv[o + 1] * x1 - pv[o + 2] * x2 - pv[o + 3] * x3
