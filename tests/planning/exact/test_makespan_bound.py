@@ -3,10 +3,13 @@ every proven optimum, and above the average where the least dockings force uneve
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from test_objectives import TIMING, _brute_force
 
 from aquachat.planning.exact import plan_exact
@@ -18,6 +21,7 @@ from aquachat.planning.exact.bounds import (
 )
 from aquachat.planning.exact.colgen import GRIDS, colgen_trip_bound, trip_angle_bounds
 from aquachat.planning.exact.instances import random_instance
+from aquachat.planning.exact.lns import bottleneck_assignment
 from aquachat.planning.exact.objective import objective_model
 from aquachat.planning.exact.problem import Problem
 from aquachat.planning.exact.trip_bound import trip_pool
@@ -107,3 +111,42 @@ def test_without_a_docking_cap_the_counts_are_free() -> None:
     model = objective_model(P, "makespan")
     helix = max(model.helix_s)
     assert makespan_count_bound(P, model, 0) < 3 * helix
+
+
+@given(st.integers(1, 4).flatmap(lambda r: st.tuples(
+    st.just(r), st.integers(r, 5),
+    st.lists(st.integers(0, 6), min_size=25, max_size=25),
+    st.lists(st.integers(0, 9), min_size=25, max_size=25))))
+@settings(max_examples=150, deadline=None)
+def test_bottleneck_assignment_matches_every_assignment(case) -> None:
+    """Least largest value first, then the least sum of lengths among those: the same as
+    trying every assignment of rows to distinct columns (ties in values included)."""
+    r, c, vals, lens = case
+    values = np.array(vals[:r * c], dtype=float).reshape(r, c)
+    lengths = np.array(lens[:r * c], dtype=float).reshape(r, c)
+    span, total, cols = bottleneck_assignment(values, lengths)
+    best = min((max(values[i, p[i]] for i in range(r)), sum(lengths[i, p[i]] for i in range(r)))
+               for p in itertools.permutations(range(c), r))
+    assert (span, total) == best
+    assert len(set(cols.tolist())) == r
+    assert max(values[i, cols[i]] for i in range(r)) == span
+    assert sum(lengths[i, cols[i]] for i in range(r)) == total
+
+
+@pytest.mark.parametrize("seed", [25, 7])
+def test_heuristic_mode_reaches_the_least_makespan(seed: int,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """3 x 6 x 2 worlds where relocations and exchanges from the distance plan stop 2.9-3.7 %
+    above the least makespan (the counts are fixed by the dockings and only a three-way change
+    helps): the makespan annealing reaches it."""
+    from aquachat.planning.exact import planner
+
+    sc = random_instance(np.random.default_rng(seed), 3, 6, 2)
+    least = plan_exact(sc, objective="makespan", makespan_tolerance_s=0.0,
+                       time_limit_s=60.0)
+    assert least.optimal
+    monkeypatch.setattr(planner, "EXACT_MAX_SEQUENCES", 0)
+    got = plan_exact(sc, objective="makespan")
+    assert got.method == "heuristic" and validate_plan(got.plan, sc).valid
+    assert got.objective_lower_bound <= least.objective_value * (1 + 1e-9)
+    assert got.objective_value <= least.objective_value * (1 + 1e-6)

@@ -29,7 +29,15 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from aquachat.planning.exact.lns import BoundInsertion, FleetScore, LnsSettings, lns_search
+from aquachat.planning.exact.lns import (
+    BoundInsertion,
+    FleetScore,
+    LnsSettings,
+    MakespanScore,
+    bottleneck_assignment,
+    lns_search,
+)
+from aquachat.planning.exact.objective import ObjectiveModel
 from aquachat.planning.exact.patterns import docking_dp, order_ok, pattern_bound, safe_pattern
 from aquachat.planning.exact.problem import InfeasibleMission, Problem
 from aquachat.planning.exact.routes import INF_ROUTE, SolvedRoute, empty_route, refine_stops
@@ -504,6 +512,50 @@ class Heuristic:
         if stopped:
             self._stopped("large-neighbourhood search")
         return best
+
+    def anneal_makespan(self, routes: list[SolvedRoute], model: ObjectiveModel,
+                        stop_at: float) -> list[SolvedRoute]:
+        """The same annealing (count mode) with the makespan as the fleet's value
+        (:class:`~aquachat.planning.exact.lns.MakespanScore`: fewest dockings, least largest
+        route time over the final-station assignments, then the least summed time), from
+        ``routes``' sequences; final stations by the bottleneck assignment, routes refined.
+        Returns ``routes`` unless the refined result has a smaller makespan. Randomness from
+        ``numpy.random.default_rng(self.seed + 1)``."""
+        P = self.P
+        if not P.count_mode:
+            return routes
+        seqs = [[st.cage for st in rt.stops if st.cage is not None] for rt in routes]
+        small = P.n_cages <= _SMALL_CAGES
+        score = MakespanScore(P, self.cost, model, sweeps=2 if small else 0, flips=small)
+        settings = LnsSettings(iterations=_LNS_STEPS_PER_CAGE * max(1, P.n_cages) + 500,
+                               stall=_LNS_STALL_PER_CAGE * max(1, P.n_cages) + 200,
+                               candidates=1000 if small else 8)
+        t_begin = self.clock.now()
+        span = max(stop_at - t_begin, 1e-9)
+        best, steps, stopped = lns_search(
+            P, seqs, score, np.random.default_rng(self.seed + 1),
+            lambda: self.clock.now() > stop_at, settings,
+            insert_cost=self.cost, bound=BoundInsertion(P),
+            elapsed=None if small else lambda: (self.clock.now() - t_begin) / span)
+        self.moves += score.evaluations + steps
+        if best == seqs:
+            return routes
+        values = np.array([score.times(ri, sq) for ri, sq in enumerate(best)])[:, score.slots]
+        _, _, cols = bottleneck_assignment(values, np.where(np.isfinite(values), values, 1e18))
+        out: list[SolvedRoute] = []
+        for ri, seq in enumerate(best):
+            rt = self._refined_route(ri, seq, score.slots[int(cols[ri])])
+            if rt is None:
+                return routes
+            out.append(rt)
+
+        def makespan(rts: list[SolvedRoute]) -> float:
+            return max(0.0 if rt.final is None else model.route_value(
+                rv, rt.length, [st.cage for st in rt.stops if st.cage is not None],
+                sum(1 for st in rt.stops if st.cage is None), len(rt.stops) + 1)
+                for rv, rt in zip(P.rovs, rts, strict=True))
+
+        return out if makespan(out) < makespan(routes) * (1 - 1e-12) else routes
 
     # ------------------------------------------------------------------------ driver
     def run(self) -> list[SolvedRoute]:

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from aquachat.planning.exact.objective import ObjectiveModel
 from aquachat.planning.exact.patterns import (
     _extend_layer,
     _first_layer,
@@ -49,7 +50,15 @@ from aquachat.planning.exact.routes import (
     route_nodes,
 )
 
-__all__ = ["DOCK_PENALTY_M", "BoundInsertion", "FleetScore", "LnsSettings", "lns_search"]
+__all__ = [
+    "DOCK_PENALTY_M",
+    "BoundInsertion",
+    "FleetScore",
+    "LnsSettings",
+    "MakespanScore",
+    "bottleneck_assignment",
+    "lns_search",
+]
 
 #: Search cost (m) of one intermediate docking (count mode; above any plan's length).
 DOCK_PENALTY_M = 1e5
@@ -122,6 +131,7 @@ class FleetScore:
         self.cache: dict[tuple[int, tuple[int, ...]], tuple[float, ...]] = {}
         self.slots = [f for f in range(P.n_stations) for _ in range(P.rovs_per_station)]
         self.evaluations = 0
+        self.dock_penalty = DOCK_PENALTY_M  # fleet value of one intermediate docking
 
     def lengths(self, ri: int, seq: Sequence[int]) -> tuple[float, ...]:
         """Quick length (m) of ROV ``ri``'s route through ``seq`` per final station
@@ -170,6 +180,88 @@ class FleetScore:
         cost = rows[:, self.slots]
         r, c = linear_sum_assignment(cost)
         return DOCK_PENALTY_M * docks + float(cost[r, c].sum())
+
+
+def bottleneck_assignment(values: np.ndarray, lengths: np.ndarray) -> tuple[float, float,
+                                                                          np.ndarray]:
+    """Rows (ROVs) to columns (final-station slots) minimising the largest ``values`` entry,
+    then the sum of ``lengths`` among the assignments with that largest value (bisection
+    over the distinct values, each tried by a min-cost assignment).
+
+    Returns
+    -------
+    (largest value, sum of lengths, column per row)
+    """
+    cand = np.unique(values[np.isfinite(values)])
+    big = 1e18
+
+    def at(limit: float) -> tuple[bool, float, np.ndarray]:
+        cost = np.where(values <= limit, lengths, big)
+        r, c = linear_sum_assignment(cost)
+        total = float(cost[r, c].sum())
+        return total < big, total, c
+
+    lo, hi = 0, len(cand) - 1
+    if hi < 0 or not at(float(cand[hi]))[0]:
+        r, c = linear_sum_assignment(np.where(np.isfinite(values), values, big))
+        return big, big, c
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if at(float(cand[mid]))[0]:
+            hi = mid
+        else:
+            lo = mid + 1
+    _, total, c = at(float(cand[lo]))
+    return float(cand[lo]), total, c
+
+
+class MakespanScore(FleetScore):
+    """The search values of :class:`FleetScore` for the makespan (s): the fleet's value is
+    ``dock_penalty * dockings + T + tie * sum of route times`` with ``T`` the least largest
+    route time (:meth:`~aquachat.planning.exact.objective.ObjectiveModel.route_value` of the
+    quick lengths) over the final-station assignments within capacity
+    (:func:`bottleneck_assignment`), so equal makespans prefer the shorter fleet. Route costs
+    (:meth:`route`, the reinsertion's) stay the quick lengths of :class:`FleetScore`: where a
+    cage goes first is valued by the travel it adds.
+
+    Parameters
+    ----------
+    model : ObjectiveModel
+        The makespan model.
+    tie : float
+        Weight of the summed route times (default ``1e-4``).
+    """
+
+    def __init__(self, P: Problem, bound_cost: Callable[[int, Sequence[int]], float],
+                 model: ObjectiveModel, sweeps: int = 0, flips: bool = False,
+                 tie: float = 1e-4):
+        super().__init__(P, bound_cost, sweeps, flips)
+        self.model = model
+        self.tie = float(tie)
+        self.dock_penalty = 1e9  # above any makespan (s)
+
+    def times(self, ri: int, seq: Sequence[int]) -> np.ndarray:
+        """Route time (s) of ROV ``ri`` through ``seq`` per final station (``inf`` where it
+        cannot end there)."""
+        rv = self.P.rovs[ri]
+        lengths = np.asarray(self.lengths(ri, seq), dtype=float)
+        if not seq:
+            out = np.array([0.0 if rv.capable and rv.at_station == f else
+                            self.model.route_value(rv, L, (), 0, 1)
+                            for f, L in enumerate(lengths)])
+        else:
+            m = rv.least_dockings(len(seq)) or 0
+            out = np.array([self.model.route_value(rv, L, seq, m, len(seq) + m + 1)
+                            for L in lengths])
+        return np.where(lengths >= _INFEASIBLE_M, np.inf, out)
+
+    def fleet(self, seqs: _Seqs) -> float:
+        """Search value of a fleet (class docstring)."""
+        docks = sum(self.dockings(ri, sq) for ri, sq in enumerate(seqs))
+        values = np.array([self.times(ri, sq) for ri, sq in enumerate(seqs)])[:, self.slots]
+        span, total, _ = bottleneck_assignment(values, np.where(np.isfinite(values), values,
+                                                                1e18))
+        return self.dock_penalty * docks + span + self.tie * total
 
 
 class BoundInsertion:
@@ -413,7 +505,7 @@ class _Lns:
         best, best_v = cur, cur_v
         legs = sum(len(sq) + 1 for sq in seqs if sq) or 1
         docks = sum(self.score.dockings(ri, sq) for ri, sq in enumerate(seqs))
-        mean_leg = max(1e-6, (cur_v - DOCK_PENALTY_M * docks) / legs)
+        mean_leg = max(1e-6, (cur_v - self.score.dock_penalty * docks) / legs)
         t0, t1 = self.s.t_start * mean_leg, self.s.t_end * mean_leg
         iters = max(1, self.s.iterations)
         since_best = 0

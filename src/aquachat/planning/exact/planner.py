@@ -90,6 +90,9 @@ BOUND_SHARE = 0.4
 MAKESPAN_SEARCH_SHARE = 0.35
 #: ... and at which the makespan balancing (relocations, exchanges) stops.
 MAKESPAN_BALANCE_SHARE = 0.9
+#: ... the makespan annealing after the first balancing stopping at this share.
+MAKESPAN_ANNEAL_SHARE = 0.8
+_POLISH_ROUNDS = 4  # most polish-then-rebalance rounds after the makespan balancing
 #: Most cages of a world planned with the dense ``n x n`` leg tables (exact and heuristic
 #: modes); larger worlds use the scale mode.
 DENSE_MAX_CAGES: int = 150
@@ -481,6 +484,13 @@ def _solve(P: Problem, clock: Clock,
     if obj is not None and by_max:  # the distance plan, then the makespan balanced
         share = rest.at_share(MAKESPAN_BALANCE_SHARE)
         routes = balance_makespan(P, routes, obj, stop=lambda: clock.now() > share)
+        routes = heur.anneal_makespan(routes, obj, rest.at_share(MAKESPAN_ANNEAL_SHARE))
+        routes = balance_makespan(P, routes, obj, stop=lambda: clock.now() > share)
+        for _ in range(_POLISH_ROUNDS):  # exact re-solution of the short routes, rebalanced
+            polished = heur.polish(routes, share)
+            if all(a.length >= b.length - 1e-9 for a, b in zip(polished, routes, strict=True)):
+                break
+            routes = balance_makespan(P, polished, obj, stop=lambda: clock.now() > share)
     budget.timed("heuristic", t0)
     t0 = time.perf_counter()
     lower = max(trip_lower, assignment_bound(  # capacity cuts only without the trip bound
