@@ -85,7 +85,9 @@ def run_world(size: tuple[int, int, int], seed: int, time_limit: float,
     """Exact and heuristic plans of one random world (``size`` = ROVs, cages, stations)."""
     sc = random_instance(np.random.default_rng(seed), *size)
     intent = MissionIntent.inspect_all(sc)
-    ex = plan_exact(sc, intent, time_limit_s=exact_time_limit, objective=objective)
+    # the objective's own optimum: no makespan tolerance (the heuristic mode applies none)
+    ex = plan_exact(sc, intent, time_limit_s=exact_time_limit, objective=objective,
+                    makespan_tolerance_s=0.0)
     he, cpu = _heuristic(sc, intent, time_limit, objective)
     assert he.method == "heuristic", he.method
     valid = (validate_plan(he.plan, sc, intent).valid

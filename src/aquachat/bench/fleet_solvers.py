@@ -544,7 +544,8 @@ def compare(inst: FleetInstance, budget_s: float, seed: int = 0,
 
     ``objective="makespan"``: ours minimises the makespan of the default timing model
     (after the dockings), OR-Tools the global span of the same model's time dimension; PyVRP
-    has no min-max objective and keeps the distance objective (its row is a reference)."""
+    has no min-max objective and keeps the distance objective (its row is a reference). Ours
+    plans with no makespan tolerance, so that its makespan is the objective compared."""
     if objective not in ("distance", "makespan"):
         raise ValueError(f"objective = {objective!r}: distance or makespan")
     rows = []
@@ -552,7 +553,7 @@ def compare(inst: FleetInstance, budget_s: float, seed: int = 0,
         t0, c0 = time.perf_counter(), time.process_time()
         if solver == "ours":
             res = plan_exact(inst.scenario, inst.intent, time_limit_s=budget_s,
-                             objective=objective)
+                             objective=objective, makespan_tolerance_s=0.0)
             wall, cpu = time.perf_counter() - t0, time.process_time() - c0
             rows.append(_row(inst, solver, res, wall, cpu, res.method, res.optimal))
             continue

@@ -52,8 +52,11 @@ def planner_record(inst: PlannerInstance, objective: str = DEFAULT_OBJECTIVE,
     """``{"id", "rovs", "cages", "stations", "objective", "value", "lower_bound", "gap",
     "time_s", "optimal"}`` of one instance (value and bound in the objective's unit: m, s or
     Wh; ``gap`` a fraction; ``time_s`` the wall time of :func:`plan_exact`), plus ``"unit"``,
-    ``"method"`` and ``"optimal_at"``: ``{"standoff_m": 3.0}``, where ``optimal`` and the bound
-    hold (the nominal standoff; the validator's tolerance band around it is not covered)."""
+    ``"method"``, ``"optimal_at"``: ``{"standoff_m": 3.0}``, where ``optimal`` and the bound
+    hold (the nominal standoff; the validator's tolerance band around it is not covered), and
+    ``"makespan_tolerance_s"``: the planner's default tolerance the exact mode applied (then
+    ``optimal`` means the least makespan proven and the least travel within the tolerance of
+    it, and ``gap`` may be up to the tolerance over the value; 0 in the heuristic mode)."""
     t0 = time.perf_counter()
     res = plan_exact(inst.scenario, inst.intent, time_limit_s=time_limit_s, objective=objective)
     wall = time.perf_counter() - t0
@@ -63,7 +66,8 @@ def planner_record(inst: PlannerInstance, objective: str = DEFAULT_OBJECTIVE,
             "lower_bound": round(res.objective_lower_bound, 6),
             "gap": round(res.objective_gap, 6), "time_s": round(wall, 4),
             "optimal": bool(res.optimal), "unit": res.objective_unit, "method": res.method,
-            "optimal_at": res.optimal_at}
+            "optimal_at": res.optimal_at,
+            "makespan_tolerance_s": round(res.makespan_tolerance_s, 6)}
 
 
 def planner_records(instances: Sequence[PlannerInstance], objectives: Sequence[str],
