@@ -52,11 +52,11 @@ a thrust deficit). Each thruster's column of the allocation matrix ``K`` identif
 1. Baselines (the thrust-per-rpm^2 error, +-30 % in the robust benchmark): a 9-state Kalman
    filter on ``[d_1 - 1, ..., d_6 - 1, b_N, b_E, b_Z]`` (prior ``effectiveness_prior_std``, slow
    random walks; the force's random walk follows the gusts the controller answers, so the
-   closed loop does not bias ``d``; its residual noise is widened by the lag band and the
-   plant-error band exactly as the detection filter's below, or the start transient of a
-   thruster faster or slower than the model's lag is learnt as a coefficient error, up to
-   +50 %). While no thruster is suspect each healthy thruster's baseline is its estimate
-   ``d_i`` with its standard deviation ``s_i``.
+   closed loop does not bias ``d``; its residual noise is widened by the lag band as the
+   detection filter's below, or the start transient of a thruster faster or slower than the
+   model's lag is learnt as a coefficient error, up to +50 %; not by the plant-error band,
+   which would leave the coefficients unlearnt). While no thruster is suspect each healthy
+   thruster's baseline is its estimate ``d_i`` with its standard deviation ``s_i``.
 2. Detection: a no-fault Kalman filter with ``eff = baseline x declared health`` (states: ``b``
    as a random walk, and the deficits of declared degraded thrusters, refined) and, on its
    innovations, Willsky and Jones' generalised likelihood ratio of "thruster i lost ``delta_i``
@@ -752,8 +752,8 @@ def _glr_decide(sig, ssum, isum, age, xk, pk, e, kind, source, health, base, bn,
     Baselines (the Kalman effectiveness of each healthy thruster) learn while none is suspect.
 
     dp = [thr_abs, h, confirm_s, dt, fail_below, holdoff_s, F_max_fwd, F_max_rev, thr_rel,
-    n_learn, withdraw_s, h_iso, min_command_n, min_deficit_n, min_age]; mst = [has_prev,
-    holdoff_left_s, steps_since_onset].
+    n_learn, withdraw_s, h_iso, min_command_n, min_deficit_n, min_age, baseline_z]; mst =
+    [has_prev, holdoff_left_s, steps_since_onset].
     """
     nt = kind.shape[0]
     nc = sig.shape[0]
