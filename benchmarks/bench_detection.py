@@ -18,6 +18,9 @@ Run ``python benchmarks/bench_detection.py [--runs 200] [--seed 0] [--long-runs 
    same with +-30 % on every vehicle parameter too (mass, inertia, added mass, damping,
    buoyancy) and the detector's ``plant_error_band = 0.3``. ``--robust-only`` runs just this
    part; ``--cases NAME,...`` picks rows by name.
+   ``--margins`` prints, over the fault-free runs without telemetry, how near each came to a
+   declaration (:func:`aquachat.bench.detection.motion_margin`, its largest over the run: 1
+   for ``motion_confirm_s`` declares).
 4. Cost per ``FaultDetector.update`` (µs; telemetry only, and with the motion estimator) and per
    ``TelemetryModel.measure``, with the ratio to one ``Physics.step`` of one vehicle measured in
    the same run (the baseline).
@@ -31,12 +34,25 @@ import time
 import numpy as np
 
 from aquachat.bench.control import mismatched_plant
-from aquachat.bench.detection import DetectionStats, evaluate_detection, evaluate_robust
+from aquachat.bench.detection import (
+    DetectionStats,
+    evaluate_detection,
+    evaluate_robust,
+    motion_margin,
+)
 from aquachat.mission.detection import DetectorParams, FaultDetector
 from aquachat.mission.telemetry import TelemetryModel
 from aquachat.vehicle.physics import Physics
 
-__all__ = ["ROBUST_CASES", "main", "per_call_us", "print_stats", "robust_row", "robust_table"]
+__all__ = [
+    "ROBUST_CASES",
+    "fault_free_margins",
+    "main",
+    "per_call_us",
+    "print_stats",
+    "robust_row",
+    "robust_table",
+]
 
 ROBUST_CASES: tuple[tuple[str, float | None, str, tuple[str, ...], float], ...] = (
     ("failed", 0.0, "command", ("rpm+current", "none"), 0.0),
@@ -112,6 +128,22 @@ def robust_table(runs: int, seed: int, names: set[str] | None = None) -> list[st
     return rows
 
 
+def fault_free_margins(runs: int, seed: int) -> list[float]:
+    """Per fault-free robust run without telemetry (``evaluate_robust(None, runs, seed)``): the
+    largest :func:`motion_margin` over the run (< 1: never at all four limits at once)."""
+    worst: list[float] = []
+    last: list[object] = [None]
+
+    def observe(t: float, det: object, phys: object) -> None:
+        if det is not last[0]:  # a new run has a new detector
+            last[0] = det
+            worst.append(0.0)
+        worst[-1] = max(worst[-1], motion_margin(det))  # type: ignore[arg-type]
+
+    evaluate_robust(None, runs, np.random.default_rng(seed), esc="none", on_step=observe)
+    return worst
+
+
 def print_stats(title: str, stats: DetectionStats, seconds: float) -> None:
     """Print the rows of :meth:`DetectionStats.table` under a title."""
     print(f"\n## {title}  ({seconds:.1f} s wall)")
@@ -140,7 +172,16 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--robust-runs", type=int, default=100)
     ap.add_argument("--robust-only", action="store_true")
     ap.add_argument("--cases", default=None, help="robust rows to run, comma-separated names")
+    ap.add_argument("--margins", action="store_true",
+                    help="how near the fault-free runs came to a declaration, then stop")
     args = ap.parse_args(argv)
+
+    if args.margins:
+        m = np.array(fault_free_margins(args.robust_runs, args.seed))
+        k = int(np.argmax(m))
+        print(f"fault-free margins, {m.size} runs, seed {args.seed}: median {np.median(m):.2f}, "
+              f"p95 {np.percentile(m, 95):.2f}, max {m.max():.2f} (run {k}); 1 declares")
+        return
 
     if args.robust_runs > 0:
         print(f"\n## robust detector, +-30 % lag and thrust coefficient, {args.robust_runs} runs "

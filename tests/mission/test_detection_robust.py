@@ -259,15 +259,21 @@ def test_fast_lag_start_transient_is_not_learnt_as_a_coefficient_error() -> None
     model's 0.2 s, thrust coefficient 1.049) was declared degraded at 17.6 s: its start
     transient had been learnt as a coefficient of 1.53 (1 s) and 1.23 (10 s, 3.7 standard
     deviations off), and the baselines froze there. Its baseline now stays within 0.1 and 3
-    standard deviations of the coefficient, and nothing is declared in the 40 s."""
+    standard deviations of the coefficient, nothing is declared in the 40 s, and the motion
+    path never comes within 25 % of a declaration (its margin stays under 0.75)."""
+    from aquachat.bench.detection import motion_margin
+
     seen: dict[float, tuple[float, float]] = {}
+    margin = [0.0]
 
     def record(t: float, det: FaultDetector, phys: object) -> None:
+        margin[0] = max(margin[0], motion_margin(det))
         if any(abs(t - x) < 1e-9 for x in (1.0, 5.0, 10.0)):
             seen[round(t)] = (det.motion_effectiveness[2], det.motion_effectiveness_std[2])
 
     out = _benchmark_run(0, 48, None, record)
     assert out.detections == ()
+    assert 0.2 < margin[0] < 0.75, margin
     assert sorted(seen) == [1, 5, 10]
     for est, std in seen.values():
         err = abs(est - 1.0489401)
@@ -277,8 +283,18 @@ def test_fast_lag_start_transient_is_not_learnt_as_a_coefficient_error() -> None
 @pytest.mark.parametrize("health", [0.6, 0.0])
 def test_same_run_with_a_fault_on_that_thruster_is_found(health: float) -> None:
     """The other side of that run: a degraded 0.6 prop or a failure of thruster 3 at 25 s is
-    declared within 1 s, of the right kind, and no other thruster."""
-    out = _benchmark_run(0, 48, FaultCase(3, 25.0, health))
+    declared within 1 s, of the right kind, and no other thruster; the motion margin had
+    reached 1 before it."""
+    from aquachat.bench.detection import motion_margin
+
+    margin = [0.0]
+
+    def record(t: float, det: FaultDetector, phys: object) -> None:
+        if not det.detections:
+            margin[0] = max(margin[0], motion_margin(det))
+
+    out = _benchmark_run(0, 48, FaultCase(3, 25.0, health), record)
+    assert margin[0] >= 1.0, margin
     d = out.true_detection
     assert d is not None and d.kind == ("failed" if health == 0.0 else "degraded")
     assert out.delay_s is not None and out.delay_s < 1.0

@@ -40,6 +40,7 @@ __all__ = [
     "RunOutcome",
     "evaluate_detection",
     "evaluate_robust",
+    "motion_margin",
     "robust_conditions",
     "robust_run_rng",
     "run_detection_case",
@@ -627,6 +628,28 @@ def evaluate_detection(
     )
 
 
+def motion_margin(det: FaultDetector) -> float:
+    """How near the motion path of ``det`` is to declaring a healthy thruster now: the largest
+    over its healthy thrusters of the smallest of ``glr / glr_threshold``, ``delta /
+    allowance``, ``lead / glr_isolation`` (the ratio's lead over every other healthy
+    thruster) and ``missing thrust / motion_min_deficit_n``; a thruster whose four are all at
+    least 1 for ``motion_confirm_s`` is declared (dimensionless; 0 with no hypothesis)."""
+    p = det.params
+    glr = det.motion_likelihood_ratio
+    delta = det.motion_deficit
+    allowance = det.motion_allowance
+    missing = delta * np.abs(det.expected_thrust) * det.effectiveness_baseline
+    healthy = np.flatnonzero(det.health == 1.0)
+    best = 0.0
+    for i in healthy:
+        others = [glr[i] - glr[j] for j in healthy if j != i]
+        lead = min(others) / p.glr_isolation if others and p.glr_isolation > 0 else math.inf
+        best = max(best, min(glr[i] / p.glr_threshold, delta[i] / allowance[i], lead,
+                             missing[i] / p.motion_min_deficit_n
+                             if p.motion_min_deficit_n > 0 else math.inf))
+    return float(best)
+
+
 def robust_run_rng(rng: np.random.Generator, index: int) -> np.random.Generator:
     """The generator of run ``index`` (0-based) of a batch seeded by ``rng``
     (:func:`evaluate_robust`, :func:`evaluate_detection`); advances ``rng`` past it."""
@@ -677,6 +700,7 @@ def evaluate_robust(
     params: DetectorParams | None = None,
     dt: float = 0.02,
     only: Sequence[int] | None = None,
+    on_step: Callable[[float, FaultDetector, Physics], None] | None = None,
 ) -> DetectionStats:
     """A seeded batch of helix runs whose plant thrusters differ from the detector's model.
 
@@ -712,6 +736,9 @@ def evaluate_robust(
     only : sequence of int, optional
         Fly only these runs of the batch (0-based; each the same run as in the whole batch),
         e.g. to look at one benchmark run again.
+    on_step : callable(t, detector, physics) or None
+        Observer of every run's steps (:func:`run_detection_case`; a new run has a new
+        detector).
 
     Returns
     -------
@@ -738,5 +765,6 @@ def evaluate_robust(
         return {"fault": fault, **drawn}
 
     return _seeded_batch(
-        n_runs, rng, draw, only, duration_s=duration_s, params=params, dt=dt, esc=esc
+        n_runs, rng, draw, only, duration_s=duration_s, params=params, dt=dt, esc=esc,
+        on_step=on_step,
     )

@@ -1258,6 +1258,13 @@ class FaultDetector:
         return self._bn >= self._dp[9]
 
     @property
+    def motion_allowance(self) -> NDArray[np.float64]:
+        """Per thruster (6,): the least relative deficit the motion path declares now (see
+        ``baseline_z``, ``motion_relative_threshold``, ``motion_deficit_threshold``)."""
+        return np.array([_allowance(i, self._bn, self._base, self._bsd, self._dp)
+                         for i in range(self.n_thrusters)])
+
+    @property
     def motion_effectiveness(self) -> NDArray[np.float64]:
         """Motion-based effectiveness estimate per thruster (6,) (1 until it has data)."""
         return 1.0 + self._theta[: self.n_thrusters]
