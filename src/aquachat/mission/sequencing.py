@@ -5,7 +5,10 @@ the executor (a mixin of :class:`aquachat.mission.executor._Executor`) that turn
 trajectories and ends them: ``move_to`` (an RRT* path behind a :class:`TurnInPlace`),
 ``inspect_net`` (a helix, with a connector when needed), arrival and its timeout, docking,
 recharging and the battery trigger. The choices are documented in
-:mod:`aquachat.mission.executor`.
+:mod:`aquachat.mission.executor`. In realistic conditions a vehicle that cannot hold the
+declared current on its side flies its ``move_to`` legs nose into the water at a ground speed it
+holds (:meth:`Sequencing.water_leg`), and the RRT* queries get the executor's
+``path_params(start, goal)`` (a wider margin from the nets).
 
 Keeping ROVs apart (:mod:`aquachat.mission.separation`)
 -------------------------------------------------------
