@@ -55,22 +55,19 @@ def least_dockings(P: Problem) -> int:
     ``least_dockings_r(k_r)`` over inspection counts ``k_r`` (within each ROV's allowed and
     required cages) that add up to the number of cages (cage identities relaxed)."""
     n = P.n_cages
-    inf = math.inf
-    best = [0.0] + [inf] * n  # best[c]: least dockings for c inspections so far
+    best = np.full(n + 1, np.inf)  # best[c]: least dockings for c inspections so far
+    best[0] = 0.0
     for rv in P.rovs:
         lo = len(rv.required)
-        hi = len(rv.allowed) if rv.inspects else 0
-        new = [inf] * (n + 1)
-        for c in range(n + 1):
-            if best[c] == inf:
+        hi = min(len(rv.allowed) if rv.inspects else 0, n)
+        new = np.full(n + 1, np.inf)
+        for k in range(lo, hi + 1):  # one shifted minimum per count (numpy over c)
+            m = rv.least_dockings(k) if k else 0
+            if m is None or (k and rv.start_inspections < 0):
                 continue
-            for k in range(lo, min(hi, n - c) + 1):
-                m = rv.least_dockings(k) if k else 0
-                if m is None or (k and rv.start_inspections < 0):
-                    continue
-                new[c + k] = min(new[c + k], best[c] + m)
+            np.minimum(new[k:], best[:n + 1 - k] + m, out=new[k:])
         best = new
-    return 0 if best[n] == inf else int(best[n])
+    return 0 if not math.isfinite(best[n]) else int(best[n])
 
 
 def _start_to_cage(P: Problem, rv: RovSpec, j: int) -> float:
