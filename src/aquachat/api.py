@@ -636,7 +636,9 @@ def simulate(
     faults : sequence of FaultSpec or str
         Thruster faults injected during the run (``"ROV2:T2@120s"``; onset in simulated s).
     config : MissionConfig, optional
-        Executor settings (default :class:`MissionConfig`; ``MissionConfig.quick()`` for demos).
+        Executor settings (default :class:`MissionConfig`; ``MissionConfig.quick()`` for demos;
+        by default ``replan_objective`` is the objective of a :class:`PlanResult` planned by
+        the exact approach, so a replan keeps it).
     seed : int
         Seed of ``numpy.random.default_rng``, the run's only source of randomness.
     intent, instruction : optional
@@ -696,6 +698,10 @@ def simulate(
     doc, carried = _plan_document(plan)
     mission_intent = _intent_for(world, intent, instruction, carried)
     mission_config = config if config is not None else MissionConfig()
+    if config is None and isinstance(plan, PlanResult) and plan.exact is not None:
+        from dataclasses import replace as _replace  # a replan keeps the plan's objective
+
+        mission_config = _replace(mission_config, replan_objective=plan.exact.objective)
     if conditions is not None:
         from dataclasses import replace as _replace
 

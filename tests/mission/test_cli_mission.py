@@ -11,6 +11,7 @@ from typer.testing import CliRunner
 from worlds import tiny_world  # tests/mission is on sys.path
 
 from aquachat.cli import app
+from aquachat.mission.config import load_run_config
 from aquachat.mission.records import read_run
 from aquachat.planning.plan import InspectNet, MoveTo, Plan, RovPlan
 from aquachat.world import dump_scenario
@@ -115,6 +116,18 @@ def test_mission_plans_and_flies_an_instruction(files: tuple[Path, Path], tmp_pa
     assert sorted(rec.summary["cages_inspected"]) == ["cage_1", "cage_2"]
     assert "mission succeeded" in res.stdout
     assert "objective makespan: " in res.stdout  # the default, planned on the run's timing
+    cfg = load_run_config(out / "config.yaml").mission  # a replan keeps the plan's objective
+    assert cfg.replan_objective == "makespan" and cfg.replan_makespan_tolerance_s is None
+
+
+def test_mission_replans_by_the_objective_it_planned_with(files: tuple[Path, Path],
+                                                         tmp_path: Path) -> None:
+    world, _ = files
+    out = tmp_path / "m"
+    res = runner.invoke(app, ["mission", "Inspect all fish nets", "-s", str(world), "--quick",
+                              "--no-figures", "--out", str(out), "--objective", "distance"])
+    assert res.exit_code == 0, res.output
+    assert load_run_config(out / "config.yaml").mission.replan_objective == "distance"
 
 
 def test_mission_refuses_an_unknown_cage(files: tuple[Path, Path], tmp_path: Path) -> None:

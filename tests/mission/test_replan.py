@@ -350,3 +350,70 @@ def test_exact_replanner_plans_by_its_objective_and_the_runs_timing(
     assert rp.timing == TimingModel.from_settings(cfg)
     assert rp.timing is not None
     assert rp.timing.cruise_speed == 0.3 and rp.timing.recharge_time_s == 120.0
+
+
+class _Built(Exception):
+    """Raised by the recording replanner class to stop run_mission once it is built."""
+
+
+def test_the_default_replanner_keeps_the_configured_objective(monkeypatch) -> None:  # noqa: ANN001
+    """run_mission builds its ExactReplanner with the config's objective and tolerance (the
+    CLI sets them to the objective the mission was planned with)."""
+    import aquachat.mission.executor as executor
+
+    seen: list[tuple] = []
+
+    def record(*args: object) -> None:
+        seen.append(args)
+        raise _Built
+
+    monkeypatch.setattr(executor, "ExactReplanner", record)
+    sc = three_cage_world()
+    plan = plan_exact(sc, objective="distance").plan
+    for objective, tol in (("distance", None), ("makespan", 0.0), ("makespan", 12.5)):
+        cfg = MissionConfig(replan_objective=objective, replan_makespan_tolerance_s=tol)
+        with pytest.raises(_Built):
+            run_mission(sc, plan, rng=np.random.default_rng(0), config=cfg)
+        assert seen[-1][1] == objective and seen[-1][3] == tol
+
+
+def test_replan_objective_settings_are_checked() -> None:
+    """Accepted at the limits (0 s, the three objectives), refused beyond with the field."""
+    assert MissionConfig(replan_makespan_tolerance_s=0.0).replan_makespan_tolerance_s == 0.0
+    assert MissionConfig().replan_objective == "makespan"
+    for name in ("distance", "energy"):
+        assert MissionConfig(replan_objective=name).replan_objective == name
+    with pytest.raises(ValueError, match="replan_makespan_tolerance_s"):
+        MissionConfig(replan_makespan_tolerance_s=-1e-9)
+    with pytest.raises(ValueError, match="replan_makespan_tolerance_s"):
+        MissionConfig(replan_makespan_tolerance_s=math.inf)
+    with pytest.raises(ValueError, match="makespan objective only"):
+        MissionConfig(replan_objective="distance", replan_makespan_tolerance_s=1.0)
+    with pytest.raises(ValueError, match="replan_objective"):
+        MissionConfig(replan_objective="speed")  # type: ignore[arg-type]
+    back = MissionConfig.from_dict(MissionConfig(replan_objective="distance").to_dict())
+    assert back.replan_objective == "distance"
+
+
+def test_exact_replanner_passes_its_tolerance(monkeypatch) -> None:  # noqa: ANN001
+    """The replanner hands its objective and (makespan only) tolerance to plan_exact."""
+    import aquachat.mission.replan as replan
+
+    calls: list[dict] = []
+
+    def fake(scenario, intent, **kw):  # noqa: ANN001, ANN003, ANN202
+        calls.append(kw)
+        raise replan.InfeasibleMission("stop here")
+
+    monkeypatch.setattr(replan, "plan_exact", fake)
+    sc = three_cage_world()
+    state = MissionState.__new__(MissionState)
+    monkeypatch.setattr(MissionState, "current_scenario", lambda self: sc)
+    monkeypatch.setattr(MissionState, "remaining_intent",
+                        lambda self: MissionIntent.inspect_all(sc))
+    object.__setattr__(state, "t_s", 0.0)
+    for objective, tol, passed in (("makespan", 7.0, 7.0), ("distance", None, None)):
+        with pytest.raises(ReplanError):
+            ExactReplanner(1.0, objective, None, tol)(state)
+        assert calls[-1]["objective"] == objective
+        assert calls[-1]["makespan_tolerance_s"] == passed

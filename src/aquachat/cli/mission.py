@@ -370,8 +370,17 @@ def mission_cmd(
     print_approach_summary(planned)
     _warn_holding(world, settings.mission)
 
+    flown_config = settings.mission
+    if planned.exact is not None:  # a replan keeps the objective the mission was planned with
+        from dataclasses import replace
+
+        flown_config = replace(flown_config, replan_objective=planned.exact.objective,
+                               replan_makespan_tolerance_s=(
+                                   makespan_tolerance if planned.exact.objective == "makespan"
+                                   else None))
+
     def run(progress: Callable[[float, float], None], run_dir: Path) -> MissionRun:
-        return api.simulate(planned, world, faults=settings.faults, config=settings.mission,
+        return api.simulate(planned, world, faults=settings.faults, config=flown_config,
                             seed=settings.seed, instruction=instruction, replanner=replanner,
                             llm=llm if model is not None else None, client=model,
                             progress=progress, out=run_dir)

@@ -93,6 +93,13 @@ class MissionConfig:
         Ocean current disturbance (gusts draw from a child of the mission rng).
     replan_time_limit_s : float
         Time limit handed to the default :class:`ExactReplanner`, s.
+    replan_objective : {"makespan", "distance", "energy"}
+        What the default :class:`ExactReplanner` minimises after the fewest dockings: the
+        planner's default (makespan) unless set; ``aquachat mission`` sets it to the objective
+        the mission was planned with, so a replan keeps the operator's choice.
+    replan_makespan_tolerance_s : float or None
+        The replanner's makespan tolerance, s (None: the planner's default; only with the
+        makespan objective).
     park_when_done : bool
         An ROV docked at its final station is *parked*: on the charger, no thrust, its state
         frozen, its pack not drained, no fault detection (True, default); False keeps it
@@ -149,6 +156,8 @@ class MissionConfig:
     hotel_w: float | None = None
     current: CurrentModel | None = None
     replan_time_limit_s: float = 5.0
+    replan_objective: Literal["makespan", "distance", "energy"] = "makespan"
+    replan_makespan_tolerance_s: float | None = None
     incapable_speed: float = 0.25
     turn_rate: float = 0.3
     park_when_done: bool = True
@@ -182,6 +191,17 @@ class MissionConfig:
             raise ValueError(
                 f"MissionConfig.detection = {self.detection!r} must be 'detector' or 'known'"
             )
+        if self.replan_objective not in ("makespan", "distance", "energy"):
+            raise ValueError(f"MissionConfig.replan_objective = {self.replan_objective!r} must "
+                             "be 'makespan', 'distance' or 'energy'")
+        tol = self.replan_makespan_tolerance_s
+        if tol is not None and not (isinstance(tol, int | float) and not isinstance(tol, bool)
+                                    and math.isfinite(tol) and tol >= 0):
+            raise ValueError(f"MissionConfig.replan_makespan_tolerance_s = {tol!r} must be "
+                             "finite and >= 0 s")
+        if tol and self.replan_objective != "makespan":
+            raise ValueError(f"MissionConfig.replan_makespan_tolerance_s = {tol!r} applies to "
+                             f"the makespan objective only, not {self.replan_objective!r}")
         if self.conditions not in ("ideal", "realistic"):
             raise ValueError(
                 f"MissionConfig.conditions = {self.conditions!r} must be 'ideal' or 'realistic'"

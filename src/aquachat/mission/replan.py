@@ -231,17 +231,23 @@ class ExactReplanner:
         The timing model of the makespan and energy objectives: the run's own (speeds, helix,
         recharge time; :meth:`TimingModel.from_settings` of the mission config), so a replan
         minimises the completion time the executor will fly. None: the planner's defaults.
+    makespan_tolerance_s : float or None
+        The makespan tolerance (s) of :func:`~aquachat.planning.exact.plan_exact` (None: its
+        default; makespan objective only).
     """
 
     time_limit_s: float = 5.0
     objective: str = DEFAULT_OBJECTIVE
     timing: TimingModel | None = None
+    makespan_tolerance_s: float | None = None
 
     def __call__(self, state: MissionState) -> Plan:
         try:
             result = plan_exact(
                 state.current_scenario(), state.remaining_intent(), time_limit_s=self.time_limit_s,
                 objective=self.objective, timing=self.timing,
+                makespan_tolerance_s=(self.makespan_tolerance_s
+                                      if self.objective == "makespan" else None),
             )
         except InfeasibleMission as err:
             raise ReplanError(
