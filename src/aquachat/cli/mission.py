@@ -365,8 +365,11 @@ def mission_cmd(
         out.print(f"[bold]{world.id}[/]: {describe_intent(planned.intent, world)}", markup=True)
     print_plan(planned.plan, planned.report)
     if planned.exact is not None:
+        swapped = planned.plan is not planned.exact.plan  # final stations chosen for the water
         out.print(f"objective {planned.exact.objective}: {objective_line(planned.exact)}; "
-                  f"total travel {planned.exact.total_distance_m:.2f} m", markup=False)
+                  f"total travel {planned.exact.total_distance_m:.2f} m"
+                  + (" (the planner's plan, before the final stations were chosen for the "
+                     "water; see the notes)" if swapped else ""), markup=False)
     print_approach_summary(planned)
     _warn_holding(world, settings.mission)
 
