@@ -189,7 +189,7 @@ def _dyn_core(eta, nu, tau, pv, vcx, vcy, vcz, eta_dot, nu_dot):  # pragma: no c
     inlined into both wrappers: in :func:`dyn_row` (zeros) the moving-water branch folds away,
     so still water runs the arithmetic and speed of the still-water model. The arithmetic is
     :func:`_dyn_scalars` (the caller's arrays read into scalars, its outputs written back)."""
-    ed0, ed1, ed2, ed3, ed4, ed5, nd0, nd1, nd2, nd3, nd4, nd5 = _dyn_scalars(
+    ed0, ed1, ed2, ed3, ed4, ed5, nd0, nd1, nd2, nd3, nd4, nd5 = _dyn_scalars_once(
         eta[3], eta[4], eta[5], nu[0], nu[1], nu[2], nu[3], nu[4], nu[5],
         tau[0], tau[1], tau[2], tau[3], tau[4], tau[5], pv, vcx, vcy, vcz)
     eta_dot[0] = ed0
@@ -305,6 +305,16 @@ def _dyn_scalars(phi, th, psi, u, v, w, p, q, r, t0, t1, t2, t3, t4, t5, pv, vcx
             _minv_row(pv, 18, rhs0, rhs1, rhs2, rhs3, rhs4, rhs5),
             _minv_row(pv, 24, rhs0, rhs1, rhs2, rhs3, rhs4, rhs5),
             _minv_row(pv, 30, rhs0, rhs1, rhs2, rhs3, rhs4, rhs5))
+
+
+@njit(cache=True)
+def _dyn_scalars_once(phi, th, psi, u, v, w, p, q, r, t0, t1, t2, t3, t4, t5, pv, vcx, vcy, vcz):
+    # pragma: no cover - compiled
+    """:func:`_dyn_scalars` as one compiled function, not inlined: the callers that run the
+    dynamics once per call (:func:`dyn_row`, :func:`dyn_row_water`, :func:`pid_kernel`) share
+    its machine code instead of compiling it each (:func:`rk4_batch` inlines it)."""
+    return _dyn_scalars(phi, th, psi, u, v, w, p, q, r, t0, t1, t2, t3, t4, t5, pv, vcx, vcy,
+                        vcz)
 
 
 @njit(cache=True)
@@ -521,7 +531,7 @@ def pid_kernel(eta, nu, ref, integ, g, pv, vc, dt, sat, tau):  # pragma: no cove
     ff5 = 0.0
     if g[31] > 0.5:
         # tau_ff = -M nd (M at pv[36:72]), nd the model's acceleration at nud without force
-        _e0, _e1, _e2, _e3, _e4, _e5, nd0, nd1, nd2, nd3, nd4, nd5 = _dyn_scalars(
+        _e0, _e1, _e2, _e3, _e4, _e5, nd0, nd1, nd2, nd3, nd4, nd5 = _dyn_scalars_once(
             phi, th, psi, nud0, nud1, nud2, 0.0, 0.0, nud5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, pv,
             vc[0], vc[1], vc[2])
         ff0 = _minus_mass_row(pv, 36, nd0, nd1, nd2, nd3, nd4, nd5)
