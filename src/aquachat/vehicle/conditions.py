@@ -88,9 +88,11 @@ class RealisticConditions:
     motion_detection : bool
         Also feed the fault detector's motion path (navigation estimate + IMU acceleration).
         Off by default: on ``paper-final`` with the quick helices, the ±30 % plant and the
-        current it still declares healthy thrusters degraded or failed (2-6 per run with the
-        detector's water input and a 0.3 plant-error band, 12-23 before; docs/BENCHMARKS.md,
-        "Fault detection under model error"), and the replans that follow fail the mission.
+        current it still declares healthy thrusters degraded or failed (1-5 per run over
+        seeds 0-3 with the detector's water input, a 0.3 plant-error band and the baseline
+        weighed by the lag band; 12-23 at first; docs/BENCHMARKS.md, "Fault detection under
+        model error": the ±30 % drag acts as a persistent thrust deficit), and the replans
+        that follow fail the mission.
     """
 
     sensors: SensorSuite = field(default_factory=lambda: SensorSuite(esc="rpm+current"))
