@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from _brute_force import every_route  # tests/ is on sys.path (tests/conftest.py)
 from aquachat import api
 from aquachat.cli import app
 from aquachat.planning.exact import plan_exact
@@ -25,7 +26,7 @@ from aquachat.planning.exact.objective import (
     objective_model,
 )
 from aquachat.planning.exact.problem import Problem, RovSpec
-from aquachat.planning.exact.routes import RouteStop, SolvedRoute, empty_route, refine_stops
+from aquachat.planning.exact.routes import SolvedRoute, empty_route
 from aquachat.planning.exact.search import TIE_RTOL, Clock, ExactSearch, within_cap
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.validator import validate_plan
@@ -128,31 +129,6 @@ def test_same_world_same_plan() -> None:
 
 
 # ---------------------------------------------------------------------------- brute force
-def _routes(P: Problem, rv: RovSpec, seq: tuple[int, ...], final: int):
-    """Every discrete route of ``seq`` ending at ``final`` with the least dockings (count
-    mode): docking places, stations and the first helix direction of every charge."""
-    k = len(seq)
-    m = rv.least_dockings(k)
-    if m is None:
-        return
-    for places in itertools.combinations(range(k), m):
-        bounds = [0, *places, k]
-        caps = [max(rv.start_inspections, 0)] + [rv.charge_inspections] * m
-        if any(bounds[i + 1] - bounds[i] > caps[i] for i in range(m + 1)):
-            continue
-        for stations in itertools.product(range(P.n_stations), repeat=m):
-            for dirs in itertools.product((0, 1), repeat=m + 1):
-                stops = []
-                for seg in range(m + 1):
-                    if seg > 0:
-                        stops.append(RouteStop(None, station=stations[seg - 1]))
-                    for t, c in enumerate(seq[bounds[seg]:bounds[seg + 1]]):
-                        stops.append(RouteStop(c, (dirs[seg] + t) % 2))
-                rt = refine_stops(P, rv, stops, final)
-                if rt is not None:
-                    yield rt, m, len(stops) + 1
-
-
 def _route_time(P: Problem, rv: RovSpec, length: float, cages: tuple[int, ...], docks: int,
                 legs: int, t: TimingModel) -> float:
     """Route duration (s), written out from the timing model's definition."""
@@ -179,7 +155,7 @@ def _every_plan(P: Problem, t: TimingModel) -> list[tuple[int, float, float]]:
                     part[(ri, subset, f)] = [
                         (m, _route_time(P, rv, rt.length, seq, m, legs, t), rt.length)
                         for seq in itertools.permutations(subset)
-                        for rt, m, legs in _routes(P, rv, seq, f)]
+                        for rt, m, legs in every_route(P, rv, seq, f)]
     plans = []
     for owner in itertools.product(range(nr), repeat=n):
         subsets = [tuple(c for c in range(n) if owner[c] == ri) for ri in range(nr)]

@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 
+from _brute_force import every_route  # tests/ is on sys.path (tests/conftest.py)
 from aquachat.guidance.helix import HelixTrajectory
 from aquachat.guidance.timing import SpeedProfile
 from aquachat.mission.battery import HOTEL_LOAD_W as BATTERY_HOTEL_W
@@ -25,7 +26,7 @@ from aquachat.planning.exact.objective import (
     objective_model,
 )
 from aquachat.planning.exact.problem import Problem, RovSpec
-from aquachat.planning.exact.routes import RouteStop, empty_route, refine_stops
+from aquachat.planning.exact.routes import empty_route
 from aquachat.planning.intent import MissionIntent
 from aquachat.planning.validator import validate_plan
 from aquachat.world.registry import builtin_scenario
@@ -53,31 +54,6 @@ def _value(name: str, P: Problem, rv: RovSpec, length: float, cages: tuple[int, 
             + t.hotel_w * docks * t.recharge_time_s) / 3600.0
 
 
-def _routes(P: Problem, rv: RovSpec, seq: tuple[int, ...], final: int):
-    """Every discrete route of ``seq`` ending at ``final`` with the least dockings (count
-    mode): docking places, stations and the first helix direction of every charge."""
-    k = len(seq)
-    m = rv.least_dockings(k)
-    if m is None:
-        return
-    for places in itertools.combinations(range(k), m):
-        bounds = [0, *places, k]
-        caps = [max(rv.start_inspections, 0)] + [rv.charge_inspections] * m
-        if any(bounds[i + 1] - bounds[i] > caps[i] for i in range(m + 1)):
-            continue
-        for stations in itertools.product(range(P.n_stations), repeat=m):
-            for dirs in itertools.product((0, 1), repeat=m + 1):
-                stops = []
-                for seg in range(m + 1):
-                    if seg > 0:
-                        stops.append(RouteStop(None, station=stations[seg - 1]))
-                    for t, c in enumerate(seq[bounds[seg]:bounds[seg + 1]]):
-                        stops.append(RouteStop(c, (dirs[seg] + t) % 2))
-                rt = refine_stops(P, rv, stops, final)
-                if rt is not None:
-                    yield rt, m, len(stops) + 1
-
-
 def _brute_force(P: Problem, name: str, t: TimingModel) -> tuple[int, float]:
     """(least fleet dockings, least value with them) over every discrete plan."""
     n, nr = P.n_cages, len(P.rovs)
@@ -93,7 +69,7 @@ def _brute_force(P: Problem, name: str, t: TimingModel) -> tuple[int, float]:
                 for subset in itertools.combinations(range(n), r):
                     best = None
                     for seq in itertools.permutations(subset):
-                        for rt, m, legs in _routes(P, rv, seq, f):
+                        for rt, m, legs in every_route(P, rv, seq, f):
                             v = _value(name, P, rv, rt.length, seq, m, legs, t)
                             if best is None or (m, v) < best:
                                 best = (m, v)

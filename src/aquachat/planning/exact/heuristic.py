@@ -495,23 +495,35 @@ class Heuristic:
         :data:`_SMALL_CAGES` cages the temperature falls with the steps only (the plan does not
         depend on the machine's speed unless the clock stops the search); beyond, also with
         the time used, so a search the clock cuts short has cooled down."""
+        small = self.P.n_cages <= _SMALL_CAGES
+        best, stopped = self._anneal_with(
+            seqs, FleetScore(self.P, self.cost, sweeps=2 if small else 0, flips=small),
+            self.seed, stop_at)
+        if stopped:
+            self._stopped("large-neighbourhood search")
+        return best
+
+    def _anneal_with(self, seqs: _Seqs, score: FleetScore, seed: int,
+                     stop_at: float) -> tuple[_Seqs, bool]:
+        """:func:`~aquachat.planning.exact.lns.lns_search` from ``seqs`` over ``score`` with the
+        heuristic's settings (steps and stall per cage; lower-bound reinsertion; beyond
+        :data:`_SMALL_CAGES` the cooling also by the time used) and
+        ``numpy.random.default_rng(seed)``; the best sequences and whether the clock stopped
+        it."""
         P = self.P
         small = P.n_cages <= _SMALL_CAGES
-        score = FleetScore(P, self.cost, sweeps=2 if small else 0, flips=small)
         settings = LnsSettings(iterations=_LNS_STEPS_PER_CAGE * max(1, P.n_cages) + 500,
                                stall=_LNS_STALL_PER_CAGE * max(1, P.n_cages) + 200,
                                candidates=1000 if small else 8)
         t_begin = self.clock.now()
         span = max(stop_at - t_begin, 1e-9)
         best, steps, stopped = lns_search(
-            P, seqs, score, np.random.default_rng(self.seed),
+            P, seqs, score, np.random.default_rng(seed),
             lambda: self.clock.now() > stop_at, settings,
             insert_cost=self.cost, bound=BoundInsertion(P),
             elapsed=None if small else lambda: (self.clock.now() - t_begin) / span)
         self.moves += score.evaluations + steps
-        if stopped:
-            self._stopped("large-neighbourhood search")
-        return best
+        return best, stopped
 
     def anneal_makespan(self, routes: list[SolvedRoute], model: ObjectiveModel,
                         stop_at: float) -> list[SolvedRoute]:
@@ -527,17 +539,7 @@ class Heuristic:
         seqs = [[st.cage for st in rt.stops if st.cage is not None] for rt in routes]
         small = P.n_cages <= _SMALL_CAGES
         score = MakespanScore(P, self.cost, model, sweeps=2 if small else 0, flips=small)
-        settings = LnsSettings(iterations=_LNS_STEPS_PER_CAGE * max(1, P.n_cages) + 500,
-                               stall=_LNS_STALL_PER_CAGE * max(1, P.n_cages) + 200,
-                               candidates=1000 if small else 8)
-        t_begin = self.clock.now()
-        span = max(stop_at - t_begin, 1e-9)
-        best, steps, stopped = lns_search(
-            P, seqs, score, np.random.default_rng(self.seed + 1),
-            lambda: self.clock.now() > stop_at, settings,
-            insert_cost=self.cost, bound=BoundInsertion(P),
-            elapsed=None if small else lambda: (self.clock.now() - t_begin) / span)
-        self.moves += score.evaluations + steps
+        best, _ = self._anneal_with(seqs, score, self.seed + 1, stop_at)
         if best == seqs:
             return routes
         values = np.array([score.times(ri, sq) for ri, sq in enumerate(best)])[:, score.slots]
