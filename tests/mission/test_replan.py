@@ -361,10 +361,10 @@ def test_the_default_replanner_keeps_the_configured_objective(monkeypatch) -> No
     CLI sets them to the objective the mission was planned with)."""
     import aquachat.mission.executor as executor
 
-    seen: list[tuple] = []
+    seen: list[dict] = []
 
-    def record(*args: object) -> None:
-        seen.append(args)
+    def record(*args: object, **kwargs: object) -> None:
+        seen.append(kwargs)
         raise _Built
 
     monkeypatch.setattr(executor, "ExactReplanner", record)
@@ -374,7 +374,8 @@ def test_the_default_replanner_keeps_the_configured_objective(monkeypatch) -> No
         cfg = MissionConfig(replan_objective=objective, replan_makespan_tolerance_s=tol)
         with pytest.raises(_Built):
             run_mission(sc, plan, rng=np.random.default_rng(0), config=cfg)
-        assert seen[-1][1] == objective and seen[-1][3] == tol
+        assert seen[-1]["objective"] == objective
+        assert seen[-1]["makespan_tolerance_s"] == tol
 
 
 def test_replan_objective_settings_are_checked() -> None:

@@ -15,6 +15,7 @@ from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
 
 from aquachat.guidance.rrt import RRTStarParams
 from aquachat.mission.metrics import DEFAULT_BODY_RADIUS_M
+from aquachat.planning.exact.objective import OBJECTIVES, makespan_tolerance
 from aquachat.vehicle.conditions import RealisticConditions
 from aquachat.vehicle.sim import CurrentModel
 
@@ -191,17 +192,13 @@ class MissionConfig:
             raise ValueError(
                 f"MissionConfig.detection = {self.detection!r} must be 'detector' or 'known'"
             )
-        if self.replan_objective not in ("makespan", "distance", "energy"):
+        if self.replan_objective not in OBJECTIVES:
             raise ValueError(f"MissionConfig.replan_objective = {self.replan_objective!r} must "
-                             "be 'makespan', 'distance' or 'energy'")
-        tol = self.replan_makespan_tolerance_s
-        if tol is not None and not (isinstance(tol, int | float) and not isinstance(tol, bool)
-                                    and math.isfinite(tol) and tol >= 0):
-            raise ValueError(f"MissionConfig.replan_makespan_tolerance_s = {tol!r} must be "
-                             "finite and >= 0 s")
-        if tol and self.replan_objective != "makespan":
-            raise ValueError(f"MissionConfig.replan_makespan_tolerance_s = {tol!r} applies to "
-                             f"the makespan objective only, not {self.replan_objective!r}")
+                             f"be one of {', '.join(OBJECTIVES)}")
+        try:  # the planner's own check of the tolerance (finite, >= 0, makespan only)
+            makespan_tolerance(self.replan_makespan_tolerance_s, self.replan_objective)
+        except ValueError as err:
+            raise ValueError(f"MissionConfig.replan_{err}") from None
         if self.conditions not in ("ideal", "realistic"):
             raise ValueError(
                 f"MissionConfig.conditions = {self.conditions!r} must be 'ideal' or 'realistic'"

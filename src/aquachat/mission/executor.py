@@ -1172,7 +1172,8 @@ def run_mission(
     if not isinstance(plan, Plan):
         plan = parse_plan(plan)
     rp = (replanner if replanner is not None  # the run's own timing model (speeds, helix, recharge)
-          else ExactReplanner(cfg.replan_time_limit_s, cfg.replan_objective,
-                              TimingModel.from_settings(cfg), cfg.replan_makespan_tolerance_s))
+          else ExactReplanner(cfg.replan_time_limit_s, objective=cfg.replan_objective,
+                              timing=TimingModel.from_settings(cfg),
+                              makespan_tolerance_s=cfg.replan_makespan_tolerance_s))
     ex = _Executor(scenario, plan, intent, faults, rng, cfg, rp, recorder, progress)
     return ex.run()
