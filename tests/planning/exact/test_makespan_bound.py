@@ -14,6 +14,7 @@ from test_objectives import TIMING, _brute_force
 
 from aquachat.planning.exact import plan_exact
 from aquachat.planning.exact.bounds import (
+    _least_incoming_legs,
     assignment_bound,
     least_dockings,
     makespan_average_bound,
@@ -150,3 +151,18 @@ def test_heuristic_mode_reaches_the_least_makespan(seed: int,
     assert got.method == "heuristic" and validate_plan(got.plan, sc).valid
     assert got.objective_lower_bound <= least.objective_value * (1 + 1e-9)
     assert got.objective_value <= least.objective_value * (1 + 1e-6)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_incoming_legs_from_the_geometry_are_the_tables(seed: int) -> None:
+    """The count bound's least incoming legs, computed from the geometry (no n x n table), are
+    the dense lower-bound leg tables' least over every cage exit and station."""
+    sc = random_instance(np.random.default_rng(seed), 3, 9, 3)
+    P = _problem(sc)
+    legs = P.legs
+    n = P.n_cages
+    want = [min([legs.cage_cage[i][di][j][dj] for i in range(n) if i != j
+                 for di in (0, 1) for dj in (0, 1)]
+                + [legs.station_cage[s][j][d] for s in range(P.n_stations) for d in (0, 1)])
+            for j in range(n)]
+    np.testing.assert_allclose(_least_incoming_legs(P), want, rtol=1e-12, atol=1e-12)

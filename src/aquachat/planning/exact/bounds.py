@@ -159,10 +159,10 @@ def _least_incoming_legs(P: Problem) -> np.ndarray:
     z_out = np.asarray(P.cage_z_exit, dtype=float).reshape(n, 2)
     best = np.full(n, math.inf)
     if n > 1:
-        dz = np.min(np.abs(z_out[:, :, None, None] - z_in[None, None, :, :]), axis=(1, 3))
         for i in range(n):  # one row at a time: O(n) memory at any size
             gap = np.maximum(np.hypot(*(xy - xy[i]).T) - 2.0 * P.standoff_m, 0.0)
-            row = np.sqrt(gap * gap + dz[i] * dz[i])
+            dz = np.min(np.abs(z_out[i][:, None, None] - z_in[None, :, :]), axis=(0, 2))
+            row = np.sqrt(gap * gap + dz * dz)
             row[i] = math.inf
             np.minimum(best, row, out=best)
     for s in range(P.n_stations):
@@ -185,7 +185,7 @@ def _station_trip_sums(station_min: tuple[float, ...], m_max: int, n: int) -> np
 
 def _rov_count_times(P: Problem, model: ObjectiveModel, rv: RovSpec, incoming: np.ndarray,
                      to_station: np.ndarray, m_slack: int,
-                     trips: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+                     trips: tuple[np.ndarray, tuple[float, ...]] | None = None
                      ) -> np.ndarray:
     """``T[k]``: a lower bound (s) of the route time of ``rv`` over any ``k`` cages, ``k = 0 ..
     len(allowed)`` (``inf`` where ``k`` cages are impossible); nondecreasing in ``k``.
@@ -204,7 +204,8 @@ def _rov_count_times(P: Problem, model: ObjectiveModel, rv: RovSpec, incoming: n
       The least over ``S`` is bounded by the larger of two sorted sums: the ``k`` least
       ``helix_j + in_j / v`` (``in_j`` counting the start's leg), and ``f / v`` plus the
       ``k`` least helices plus the ``k - 1`` least ``incoming / v``;
-    - *trips* (``trips = (station minima, this ROV's first-trip minima)``, count mode with the
+    - *trips* (``trips = (S, this ROV's first-trip minima)``, ``S`` of
+      :func:`_station_trip_sums` over the station-trip minima, count mode with the
       dockings minimised first): the route is a first trip from the start over ``q0`` cages
       to a station, then ``m`` trips from a station over at least one cage each back to a
       station; each at least the least of its class and size
@@ -230,8 +231,6 @@ def _rov_count_times(P: Problem, model: ObjectiveModel, rv: RovSpec, incoming: n
     others = np.concatenate(([0.0], np.cumsum(np.sort(other / v))))
     last = float(to_station[idx].min()) / v  # a cage exit into a station
     dock_in = last if (P.count_mode and P.min_dockings) else 0.0
-    m_top = (rv.least_dockings(k_max) or 0) + m_slack
-    S = _station_trip_sums(trips[0], m_top, k_max) if trips is not None else None
     for k in range(1, k_max + 1):
         least_m = rv.least_dockings(k)
         if least_m is None:
@@ -245,8 +244,8 @@ def _rov_count_times(P: Problem, model: ObjectiveModel, rv: RovSpec, incoming: n
                 legs = min(legs, first_station / v + helices[k - 1] + others[k]
                            + (m - 1) * dock_in)
             work = legs + last
-            if S is not None:
-                first_trips = trips[1]
+            if trips is not None:
+                S, first_trips = trips
                 trip = min((first_trips[q0] + S[m, k - q0]
                             for q0 in range(min(k, len(first_trips) - 1) + 1)
                             if m >= 1 or q0 == k), default=math.inf)
@@ -311,9 +310,13 @@ def makespan_count_bound(P: Problem, model: ObjectiveModel,
     slack = max(cap - least_dockings(P), 0) if cap is not None else 0
     use_trips = (cap is not None and trips is not None and bool(trips.station_trip_min)
                  and len(trips.start_trip_min) == len(P.rovs))
+    S = None  # the station-trip sums, shared by the ROVs
+    if use_trips and trips is not None:
+        m_max = max((rv.least_dockings(len(rv.allowed)) or 0) for rv in P.rovs) + slack
+        S = _station_trip_sums(trips.station_trip_min, m_max, P.n_cages)
     times = [_rov_count_times(P, model, rv, incoming, to_station, slack,
-                              (trips.station_trip_min, trips.start_trip_min[r])
-                              if use_trips and trips is not None else None)
+                              (S, trips.start_trip_min[r])
+                              if S is not None and trips is not None else None)
              for r, rv in enumerate(P.rovs)]
     cand = np.unique(np.concatenate([T[np.isfinite(T)] for T in times]))
     if not cand.size or not _covers(P, times, float(cand[-1]), cap):
