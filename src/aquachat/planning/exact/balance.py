@@ -38,7 +38,7 @@ from aquachat.planning.exact.routes import (
     route_nodes,
 )
 
-__all__ = ["balance_makespan"]
+__all__ = ["balance_makespan", "route_value"]
 
 
 def _cages(rt: SolvedRoute | _Estimate) -> list[int]:
@@ -49,7 +49,9 @@ def _docks(rt: SolvedRoute | _Estimate) -> int:
     return sum(1 for st in rt.stops if st.cage is None)
 
 
-def _value(model: ObjectiveModel, rv: RovSpec, rt: SolvedRoute | _Estimate) -> float:
+def route_value(model: ObjectiveModel, rv: RovSpec, rt: SolvedRoute | _Estimate) -> float:
+    """The objective's value of one route (0 for an ROV that stays): its length, cages,
+    intermediate dockings and legs through :meth:`ObjectiveModel.route_value`."""
     if rt.final is None:
         return 0.0
     return model.route_value(rv, rt.length, _cages(rt), _docks(rt), len(rt.stops) + 1)
@@ -123,7 +125,7 @@ def _balance(P: Problem, routes: list[SolvedRoute], model: ObjectiveModel,
              sweeps: int) -> list[SolvedRoute]:
     """One pass of :func:`balance_makespan` with estimates of ``sweeps`` angle sweeps."""
     routes = list(routes)
-    values = [_value(model, rv, rt) for rv, rt in zip(P.rovs, routes, strict=True)]
+    values = [route_value(model, rv, rt) for rv, rt in zip(P.rovs, routes, strict=True)]
     for _ in range(max_moves):
         if stop is not None and stop():
             break
@@ -141,7 +143,7 @@ def _balance(P: Problem, routes: list[SolvedRoute], model: ObjectiveModel,
             left = _estimate(P, rv_c, seq_c[:pos] + seq_c[pos + size:], f_c, sweeps)
             if left is None:
                 continue
-            v_left = _value(model, rv_c, left)
+            v_left = route_value(model, rv_c, left)
             for o, rv_o in enumerate(P.rovs):
                 f_o = _final(P, rv_o, routes[o])
                 if (o == crit or f_o is None or not rv_o.inspects or rv_o.exclusive
@@ -156,7 +158,7 @@ def _balance(P: Problem, routes: list[SolvedRoute], model: ObjectiveModel,
                                       sweeps)
                     if moved is None or _docks(left) + _docks(moved) > docks_before:
                         continue
-                    worst = max(v_left, _value(model, rv_o, moved))
+                    worst = max(v_left, route_value(model, rv_o, moved))
                     if worst < span * (1 - 1e-9) and (best is None or worst < best[0]):
                         best = (worst, o, left, moved)
         if best is None:  # no relocation helps: exchanges (a larger neighbourhood)
@@ -165,11 +167,13 @@ def _balance(P: Problem, routes: list[SolvedRoute], model: ObjectiveModel,
             break
         _, o, left_e, moved_e = best
         left, moved = _refined(P, rv_c, left_e), _refined(P, P.rovs[o], moved_e)
-        if left is None or moved is None or max(
-                _value(model, rv_c, left), _value(model, P.rovs[o], moved)) >= span * (1 - 1e-9):
+        if left is None or moved is None:
+            break
+        v_crit, v_o = route_value(model, rv_c, left), route_value(model, P.rovs[o], moved)
+        if max(v_crit, v_o) >= span * (1 - 1e-9):
             break
         routes[crit], routes[o] = left, moved
-        values[crit], values[o] = _value(model, rv_c, left), _value(model, P.rovs[o], moved)
+        values[crit], values[o] = v_crit, v_o
     return routes
 
 
@@ -212,13 +216,13 @@ def _best_exchange(P: Problem, routes: list[SolvedRoute], values: list[float],
             left = _estimate(P, rv_c, new_c, f_c, sweeps)
             if left is None:
                 continue
-            v_left = _value(model, rv_c, left)
+            v_left = route_value(model, rv_c, left)
             if v_left >= span * (1 - 1e-9) or (best is not None and v_left >= best[0]):
                 continue
             moved = _estimate(P, rv_o, new_o, f_o, sweeps)
             if moved is None or _docks(left) + _docks(moved) > docks_before:
                 continue
-            worst = max(v_left, _value(model, rv_o, moved))
+            worst = max(v_left, route_value(model, rv_o, moved))
             if worst < span * (1 - 1e-9) and (best is None or worst < best[0]):
                 best = (worst, o, left, moved)
     return best

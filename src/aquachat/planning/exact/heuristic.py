@@ -29,12 +29,12 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from aquachat.planning.exact.balance import route_value
 from aquachat.planning.exact.lns import (
     BoundInsertion,
     FleetScore,
     LnsSettings,
     MakespanScore,
-    bottleneck_assignment,
     lns_search,
 )
 from aquachat.planning.exact.objective import ObjectiveModel
@@ -542,20 +542,16 @@ class Heuristic:
         best, _ = self._anneal_with(seqs, score, self.seed + 1, stop_at)
         if best == seqs:
             return routes
-        values = np.array([score.times(ri, sq) for ri, sq in enumerate(best)])[:, score.slots]
-        _, _, cols = bottleneck_assignment(values, np.where(np.isfinite(values), values, 1e18))
+        _, _, finals = score.assignment(best)
         out: list[SolvedRoute] = []
-        for ri, seq in enumerate(best):
-            rt = self._refined_route(ri, seq, score.slots[int(cols[ri])])
+        for ri, (seq, f) in enumerate(zip(best, finals, strict=True)):
+            rt = self._refined_route(ri, seq, f)
             if rt is None:
                 return routes
             out.append(rt)
 
         def makespan(rts: list[SolvedRoute]) -> float:
-            return max(0.0 if rt.final is None else model.route_value(
-                rv, rt.length, [st.cage for st in rt.stops if st.cage is not None],
-                sum(1 for st in rt.stops if st.cage is None), len(rt.stops) + 1)
-                for rv, rt in zip(P.rovs, rts, strict=True))
+            return max(route_value(model, rv, rt) for rv, rt in zip(P.rovs, rts, strict=True))
 
         return out if makespan(out) < makespan(routes) * (1 - 1e-12) else routes
 

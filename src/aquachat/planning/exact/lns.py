@@ -255,12 +255,18 @@ class MakespanScore(FleetScore):
                             for L in lengths])
         return np.where(lengths >= _INFEASIBLE_M, np.inf, out)
 
+    def assignment(self, seqs: _Seqs) -> tuple[float, float, list[int]]:
+        """Final stations of a fleet by the bottleneck assignment of the route times:
+        ``(least largest time, summed time, final station per ROV)``."""
+        values = np.array([self.times(ri, sq) for ri, sq in enumerate(seqs)])[:, self.slots]
+        span, total, cols = bottleneck_assignment(
+            values, np.where(np.isfinite(values), values, 1e18))
+        return span, total, [self.slots[int(c)] for c in cols]
+
     def fleet(self, seqs: _Seqs) -> float:
         """Search value of a fleet (class docstring)."""
         docks = sum(self.dockings(ri, sq) for ri, sq in enumerate(seqs))
-        values = np.array([self.times(ri, sq) for ri, sq in enumerate(seqs)])[:, self.slots]
-        span, total, _ = bottleneck_assignment(values, np.where(np.isfinite(values), values,
-                                                                1e18))
+        span, total, _ = self.assignment(seqs)
         return self.dock_penalty * docks + span + self.tie * total
 
 
