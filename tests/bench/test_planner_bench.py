@@ -43,3 +43,14 @@ def test_bench_planner_defaults_to_makespan_and_distance_at_the_nominal_standoff
         assert KEYS <= set(r)
         assert r["optimal"] and r["optimal_at"] == {"standoff_m": 3.0}
         assert r["unit"] == ("s" if r["objective"] == "makespan" else "m")
+
+
+def test_bench_planner_takes_the_large_worlds_seed() -> None:
+    got = CliRunner().invoke(app, ["bench", "planner", "--json", "--seeds", "0",
+                                   "--large-seed", "2027", "--objective", "makespan",
+                                   "--time-limit", "0.5"])
+    assert got.exit_code == 0, got.output
+    rows = json.loads(got.output)
+    large = [r for r in rows if r["id"] == "random-10x50x4-s2027"]
+    assert len(large) == 1 and (large[0]["rovs"], large[0]["cages"]) == (10, 50)
+    assert large[0]["lower_bound"] <= large[0]["value"]

@@ -189,6 +189,8 @@ def planner(
                                        "per size.")] = 3,
     large: Annotated[bool, typer.Option("--large/--no-large", help="Include the 10x50x4 "
                                         "world.")] = True,
+    large_seed: Annotated[int, typer.Option("--large-seed", min=0, help="Seed of the 10x50x4 "
+                                            "world.")] = 2026,
     time_limit: Annotated[float, typer.Option("--time-limit", min=0.01, help="Planner time "
                                               "limit per instance (s).")] = 10.0,
 ) -> None:
@@ -203,7 +205,7 @@ def planner(
     if bad:
         raise typer.BadParameter(f"unknown objective(s) {', '.join(bad)}; known: "
                                  f"{', '.join(OBJECTIVES)}")
-    rows = planner_records(planner_instances(seeds, large), objectives, time_limit)
+    rows = planner_records(planner_instances(seeds, large, large_seed), objectives, time_limit)
     if json_out:  # a JSON array, one instance per line
         typer.echo("[\n" + ",\n".join(json.dumps(r) for r in rows) + "\n]")
         return
